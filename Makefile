@@ -1,0 +1,30 @@
+# Entry points; `make setup` is idempotent and fast once everything is installed.
+PY_DEBIAN ?= /usr/bin/python3
+VENV ?= .venv-pypi
+export OMP_NUM_THREADS := 1
+
+.PHONY: setup setup-venv demo test bench
+
+# Debian packages (YADE, numpy, ...) + editable install into Debian's python
+setup:
+	bash docker/install.sh
+
+# same, plus the venv with current PyPI releases
+setup-venv:
+	bash docker/install.sh --pypi-venv $(VENV)
+
+# demo drainage run under Debian's python (YADE available)
+demo: setup
+	$(PY_DEBIAN) cases/demo_drainage.py --out runs/demo
+
+# whole suite under Debian's python, then fast solver tests under PyPI releases
+# (own numba cache for the venv); both always run, fails if either fails
+test: setup-venv
+	rc=0; \
+	$(PY_DEBIAN) -m pytest || rc=$$?; \
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade and not slow" || rc=$$?; \
+	exit $$rc
+
+# speed benchmark under Debian's python
+bench: setup
+	$(PY_DEBIAN) benchmarks/speed.py

@@ -1,0 +1,7 @@
+"""LSMPQS: level-set progressive quasi-static drainage and imbibition in grain packings."""
+from .packing import Packing, PackingError, read_text, write_text
+from .grid import Grid
+from .settings import SolverSettings
+from .pqs import PQSSolver, StepRecord, curvature_schedule, parse_schedule
+
+__version__ = "0.1.0"

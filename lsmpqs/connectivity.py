@@ -1,0 +1,63 @@
+"""Which gas is connected to the inlet, which water to the outlet.
+
+Gas is connected through shared voxel faces only: a gas path must be open
+through a whole voxel face.  Water is connected through faces, edges and
+corners, and also across a single gas node lying in the pore space: a water
+film thinner than one node spacing (between a gas bulge and a grain, say)
+is not resolved by the grid, and counting it as a break would trap water
+that the continuum model keeps connected.  Water counts as trapped only when
+at least two nodes of gas separate it from the outlet.
+"""
+import numpy as np
+from scipy import ndimage
+
+FACE_NAMES = {"x-": (0, -1), "x+": (0, 1), "y-": (1, -1), "y+": (1, 1), "z-": (2, -1), "z+": (2, 1)}
+
+
+def parse_face(name, dim):
+    """'x-' -> (axis 0, side -1), checked against the dimension."""
+    if name not in FACE_NAMES:
+        raise ValueError(f"unknown face '{name}': use one of {', '.join(FACE_NAMES)}")
+    axis, side = FACE_NAMES[name]
+    if axis >= dim:
+        raise ValueError(f"face '{name}' does not exist in {dim}D")
+    return axis, side
+
+
+def face_slice(shape, face):
+    """Index of the nodes on one box face, face = (axis, side)."""
+    axis, side = face
+    index = [slice(None)] * len(shape)
+    index[axis] = 0 if side < 0 else shape[axis] - 1
+    return tuple(index)
+
+
+def connected_to_face(phase, face, full_connectivity):
+    """Nodes of ``phase`` (bool array) in a component that reaches the face."""
+    structure = ndimage.generate_binary_structure(phase.ndim, phase.ndim if full_connectivity else 1)
+    labels, _ = ndimage.label(phase, structure=structure)
+    touching = np.unique(labels[face_slice(phase.shape, face)])
+    touching = touching[touching > 0]
+    return np.isin(labels, touching)
+
+
+def gas_connected_to_inlet(gas, inlet):
+    return connected_to_face(gas, inlet, full_connectivity=False)
+
+
+def water_connected_to_outlet(water, outlet, pore):
+    """Water nodes connected to the outlet, bridging gaps of one node within ``pore``."""
+    bridged = dilate(water) & pore
+    return water & connected_to_face(bridged, outlet, full_connectivity=True)
+
+
+def percolates(gas, inlet, outlet):
+    """True when one gas component spans from the inlet face to the outlet face."""
+    spanning = gas_connected_to_inlet(gas, inlet)
+    return bool(spanning[face_slice(gas.shape, outlet)].any())
+
+
+def dilate(region):
+    """Grow a region by one node in every direction (faces, edges, corners)."""
+    structure = ndimage.generate_binary_structure(region.ndim, region.ndim)
+    return ndimage.binary_dilation(region, structure=structure)

@@ -1,0 +1,61 @@
+"""Prescribed-curvature motion: phi_t + b (C - kappa) |grad phi| = 0.
+
+The driving term b C |grad phi| is upwinded (Godunov, ENO2/WENO5 one-sided
+differences), the curvature term b kappa |grad phi| uses central differences,
+and time advances with TVD (strong-stability-preserving) Runge-Kutta.  After
+every stage the field is clamped between two locks, ``lower <= phi <= upper``:
+``lower`` keeps gas out of grains (psi) and out of trapped water, ``upper``
+keeps the inlet reservoir and trapped gas gas.  b = 1: time is measured in
+units of length squared.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from .stencils import curvature_and_gradient, godunov_term, one_sided_differences
+
+# (weight of the step's starting field) for each stage of SSP Runge-Kutta
+RUNGE_KUTTA_STAGES = {2: (0.0, 0.5), 3: (0.0, 0.75, 1.0 / 3.0)}
+
+
+def cfl_time_step(curvature, spacing, dim, cfl):
+    """dt = cfl / (|C| / dx + 2 b d / dx^2), the explicit stability limit (b = 1)."""
+    return cfl / (abs(curvature) / spacing + 2.0 * dim / spacing ** 2)
+
+
+@njit(cache=True)
+def pqs_stage(source, base, out, alpha, band, strides, spacing, dt, curvature, scheme, lower, upper):
+    """One Runge-Kutta stage on the band nodes.
+
+    ``out[p] = clamp(alpha * base[p] + (1 - alpha) * (source[p] + dt * L(source)[p]))``
+    with ``L = -(C - kappa) |grad phi|``.  ``out`` may be ``base`` but not ``source``.
+    The curvature is clamped to one per node spacing, the largest a grid resolves.
+    """
+    gradient = np.zeros(3)
+    hessian = np.zeros((3, 3))
+    inv_dx = 1.0 / spacing
+    expanding = curvature > 0.0
+    for j in range(band.shape[0]):
+        p = band[j]
+        upwind_sq = 0.0
+        for k in range(strides.shape[0]):
+            backward, forward = one_sided_differences(source, p, strides[k], scheme)
+            upwind_sq += godunov_term(backward, forward, expanding)
+        kappa, norm = curvature_and_gradient(source, p, strides, gradient, hessian)
+        kappa = min(max(kappa, -1.0), 1.0) * inv_dx
+        rate = (-curvature * math.sqrt(upwind_sq) + kappa * norm) * inv_dx
+        value = alpha * base[p] + (1.0 - alpha) * (source[p] + dt * rate)
+        out[p] = max(min(value, upper[p]), lower[p])
+
+
+@njit(cache=True)
+def curvature_at(phi, nodes, strides, spacing):
+    """Mean curvature at the given nodes (central differences, 1/length)."""
+    gradient = np.zeros(3)
+    hessian = np.zeros((3, 3))
+    out = np.empty(nodes.shape[0])
+    for j in range(nodes.shape[0]):
+        kappa, _ = curvature_and_gradient(phi, nodes[j], strides, gradient, hessian)
+        out[j] = kappa / spacing
+    return out

@@ -1,0 +1,372 @@
+"""Progressive quasi-static (PQS) drainage and imbibition with the level-set method.
+
+At each imposed curvature C the gas/water interface is evolved with
+``phi_t + (C - kappa) |grad phi| = 0`` until it rests (Prodanovic & Bryant
+2006).  phi < 0 is gas, psi > 0 is solid; after every Runge-Kutta stage
+
+    phi = max(min(phi, upper), lower),
+    lower = max(psi, water lock),  upper = min(inlet reservoir, gas lock),
+
+so gas never enters a grain (zero contact angle), the inlet face stays a
+gas reservoir, and trapped phases keep their place.  The water lock holds
+the level set of water that lost its connection to the outlet: trapped water
+cannot shrink, though water reaching it may merge with it.  The gas lock does
+the same for gas cut off from the inlet.  Both are rebuilt by
+``scipy.ndimage.label`` at every steady-state check.
+
+Steady state is checked every few time steps (see ``PQSSolver.equilibrate``):
+the interface is at rest when its largest displacement between checks
+corresponds to less than ``speed_tolerance`` times the driving speed C, and
+the saturation changed by less than ``saturation_tolerance``.
+"""
+from dataclasses import dataclass
+import logging
+import time
+import warnings
+
+import numpy as np
+
+from .connectivity import (dilate, face_slice, gas_connected_to_inlet, parse_face, percolates,
+                           water_connected_to_outlet)
+from .geometry import mask_level_set
+from .grid import Grid
+from .levelset import (GHOST, RUNGE_KUTTA_STAGES, SCHEMES, PaddedLayout, cfl_time_step, clamp_nodes,
+                       curvature_at, gradient_deviation, interface_displacement, nodes_near, nodes_within, pqs_stage, reinitialise_step,
+                       subcell_distances)
+from .settings import SolverSettings
+
+LOG = logging.getLogger(__name__)
+CHECK_TRAVEL = 0.75   # node spacings the interface may travel in one check interval, and between rebuilds
+GRADIENT_TOLERANCE = 0.2  # mean | |grad phi| - 1 | at the interface that calls for reinitialisation
+SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
+BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
+REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
+
+
+@dataclass
+class StepRecord:
+    """What one converged (or capped) curvature step produced."""
+
+    curvature: float
+    water_saturation: float
+    interface_area: float
+    percolated: bool
+    time_steps: int
+    converged: bool
+    wall_seconds: float
+    levelset_seconds: float
+    reinit_seconds: float
+    connectivity_seconds: float
+
+
+def parse_schedule(text, direction):
+    """Curvatures from 'START:STOP:STEP' (STOP included when the steps land on it).
+
+    ``direction`` is +1 for drainage (C must rise) and -1 for imbibition.
+    """
+    try:
+        start, stop, step = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ValueError(f"curvature schedule '{text}' is not START:STOP:STEP") from None
+    return curvature_schedule(start, stop, step, direction)
+
+
+def curvature_schedule(start, stop, step, direction):
+    """Validated array of curvatures from start to stop by step."""
+    process = "drainage" if direction > 0 else "imbibition"
+    if not all(np.isfinite([start, stop, step])):
+        raise ValueError("the curvature schedule has a non-finite value")
+    if step == 0:
+        raise ValueError("the curvature step is zero")
+    if np.sign(step) != direction or np.sign(stop - start) not in (0, direction):
+        need = "rise (START < STOP, STEP > 0)" if direction > 0 else "fall (START > STOP, STEP < 0)"
+        raise ValueError(f"in {process} the curvature must {need}; got {start:g}:{stop:g}:{step:g}")
+    count = int(np.floor((stop - start) / step + 1e-9)) + 1
+    return start + step * np.arange(count)
+
+
+class PQSSolver:
+    """Fixed-grain LSMPQS on one packing: the state of the interface and how to move it.
+
+    Parameters
+    ----------
+    packing : Packing
+    voxels_per_radius : float
+        Nodes per smallest grain radius; the grid spacing is ``min(radii) / voxels_per_radius``.
+    inlet, outlet : str
+        Box faces ('x-', 'x+', 'y-', ...) of the gas reservoir and of the water exit.
+        Every other face is a closed mirror plane.
+    settings : SolverSettings
+    initial_gas : ndarray, optional
+        Level set (negative inside) of gas present from the start besides the
+        inlet reservoir, on the solver's grid.
+    """
+
+    def __init__(self, packing, voxels_per_radius, inlet="x-", outlet="x+", settings=None,
+                 initial_gas=None):
+        if not voxels_per_radius >= 2:
+            raise ValueError(f"voxels_per_radius must be at least 2 (got {voxels_per_radius}); "
+                             "4 or more across the narrowest throat is needed for accurate entry curvatures")
+        self.packing = packing
+        self.settings = settings or SolverSettings()
+        self.voxels_per_radius = float(voxels_per_radius)
+        self.grid = Grid.for_box(packing.box, packing.radii.min() / voxels_per_radius)
+        self.inlet = parse_face(inlet, packing.dim)
+        self.outlet = parse_face(outlet, packing.dim)
+        if self.inlet == self.outlet:
+            raise ValueError("inlet and outlet are the same face")
+        self.layout = PaddedLayout(self.grid.shape)
+        self._scheme = SCHEMES[self.settings.scheme]
+        self._weights = self.grid.node_weights()
+        dx = self.grid.spacing
+        self._band = self.settings.band_width * dx
+        self._outer = self._band + BUFFER * dx
+        self.psi = mask_level_set(packing, self.grid, reach=max(self._outer, packing.radii.max()))
+        self._pore_volume = self._volume(self.psi)
+        self.water_lock = np.full(self.grid.shape, -np.inf)
+        self.gas_lock = np.full(self.grid.shape, np.inf)
+        self._reservoir = self._reservoir_distance()
+        phi = np.minimum(self.layout.interior(self._reservoir), self._outer)
+        if initial_gas is not None:
+            phi = np.minimum(phi, initial_gas)
+        self._install(np.maximum(phi, self.psi))
+
+    # --- state ---------------------------------------------------------------------------
+    @property
+    def phi(self):
+        """The interface level set on the grid nodes (a copy)."""
+        return self.layout.interior(self._phi).copy()
+
+    def state(self):
+        """Everything needed to continue from here: phi and the two trapping locks."""
+        return {"phi": self.phi, "water_lock": self.water_lock.copy(), "gas_lock": self.gas_lock.copy()}
+
+    def restore(self, state):
+        """Continue from a ``state()`` (e.g. one read back from a run file)."""
+        for name in ("phi", "water_lock", "gas_lock"):
+            if state[name].shape != self.grid.shape:
+                raise ValueError(f"saved {name} has shape {state[name].shape}, the grid is {self.grid.shape}")
+        self.water_lock = np.array(state["water_lock"], dtype=float)
+        self.gas_lock = np.array(state["gas_lock"], dtype=float)
+        self._install(np.asarray(state["phi"], dtype=float))
+
+    def _install(self, phi):
+        self._lower = self.layout.pad(np.maximum(self.psi, self.water_lock))
+        upper = self.layout.pad(np.minimum(self.layout.interior(self._reservoir), self.gas_lock))
+        ghosts = self.layout.face_ghosts(*self.inlet)
+        upper[ghosts] = self._reservoir[ghosts]
+        self._upper = upper
+        self._phi = self.layout.pad(phi)
+        self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
+
+    def _reservoir_distance(self):
+        """Signed distance to the gas reservoir: the inlet face thickened by half a node spacing."""
+        axis, side = self.inlet
+        dx = self.grid.spacing
+        index = np.arange(-GHOST, self.grid.shape[axis] + GHOST) * dx
+        distance = (index if side < 0 else index[-1 - GHOST] - index) - 0.5 * dx
+        shape = [1] * self.grid.dim
+        shape[axis] = -1
+        return np.broadcast_to(distance.reshape(shape), self.layout.padded_shape).copy()
+
+    # --- measurements --------------------------------------------------------------------
+    def _volume(self, level_set):
+        """Volume where level_set < 0, with sub-voxel fractions and trapezoid face weights."""
+        fraction = np.clip(0.5 - level_set / self.grid.spacing, 0.0, 1.0)
+        return float(np.sum(fraction * self._weights)) * self.grid.voxel_volume
+
+    def water_saturation(self):
+        """Water volume over pore volume."""
+        return 1.0 - self._volume(self.layout.interior(self._phi)) / self._pore_volume
+
+    def gas(self):
+        """Boolean gas mask on the grid nodes."""
+        return self.layout.interior(self._phi) < 0
+
+    def percolated(self):
+        """Does gas connected to the inlet reach the outlet face?"""
+        return percolates(self.gas(), self.inlet, self.outlet)
+
+    def interface_area(self):
+        """Area (2D: length per unit depth) of the gas/water interface, not counting gas/grain contact.
+
+        Smoothed-delta integral of |grad phi| over the zero level set, weighted
+        by how far the level set is from the grain mask (1 beyond one node
+        spacing, 0 where gas touches a grain).
+        """
+        dx = self.grid.spacing
+        phi = self.layout.interior(self._phi)
+        width = 1.5 * dx
+        near = np.abs(phi) < width
+        gradient = np.gradient(self._phi, dx)
+        norm = np.sqrt(sum(self.layout.interior(g) ** 2 for g in gradient))
+        delta = np.where(near, (1.0 + np.cos(np.pi * phi / width)) / (2.0 * width), 0.0)
+        free = np.clip((phi - self.layout.interior(self._lower)) / dx, 0.0, 1.0)
+        return float(np.sum(delta * norm * free * self._weights)) * self.grid.voxel_volume
+
+    def free_interface_curvature(self, clearance):
+        """Curvature at the nodes next to the interface farther than ``clearance`` from any grain."""
+        phi = self.layout.interior(self._phi)
+        selected = (np.abs(phi) < 0.5 * self.grid.spacing) & (self.psi < -clearance) \
+            & (self.water_lock < -1e300) & (self.gas_lock > 1e300)
+        nodes = self.layout.interior_index.reshape(self.grid.shape)[selected]
+        return curvature_at(self._phi.ravel(), nodes, self.layout.strides, self.grid.spacing)
+
+    # --- evolution -----------------------------------------------------------------------
+    def _fill_ghosts(self, field):
+        self.layout.fill_ghosts(field)
+        ghosts = self.layout.face_ghosts(*self.inlet)
+        field[ghosts] = np.maximum(np.minimum(field[ghosts], self._upper[ghosts]), self._lower[ghosts])
+
+    def _time_step(self, curvature, dt, band):
+        alphas = RUNGE_KUTTA_STAGES[self.settings.runge_kutta]
+        buffers = self._buffers
+        for stage, alpha in enumerate(alphas):
+            source = buffers[stage]
+            out = buffers[stage + 1] if stage + 1 < len(alphas) else self._phi
+            self._fill_ghosts(source)
+            pqs_stage(source.ravel(), self._phi.ravel(), out.ravel(), alpha, band, self.layout.strides,
+                      self.grid.spacing, dt, curvature, self._scheme, self._lower.ravel(), self._upper.ravel())
+
+    def _reinitialise(self):
+        """Signed distance within the band plus buffer; returns the new band."""
+        phi = self._phi
+        self._fill_ghosts(phi)
+        flat = phi.ravel()
+        region = nodes_near(flat, self.layout.interior_index, self._outer, 2, self.layout.strides)
+        phi0 = flat.copy()
+        near = np.empty(region.shape[0], dtype=np.bool_)
+        distance = np.empty(region.shape[0])
+        strides = self.layout.strides
+        subcell_distances(phi0, region, strides, near, distance)
+        spare = np.empty_like(phi)
+        np.copyto(spare, phi)
+        source, out = phi, spare
+        for _ in range(self.settings.reinit_iterations):
+            self._fill_ghosts(source)
+            reinitialise_step(source.ravel(), out.ravel(), phi0, region, near, distance, strides,
+                              self.grid.spacing, REINIT_DTAU * self.grid.spacing, self._scheme)
+            source, out = out, source
+        if source is not phi:
+            np.copyto(phi, source)
+        clamp_nodes(flat, region, self._lower.ravel(), self._upper.ravel(), self._outer)
+        self._fill_ghosts(phi)
+        for extra in self._buffers[1:]:
+            np.copyto(extra, phi)
+        if self.settings.narrow_band:
+            return nodes_within(flat, self.layout.interior_index, self._band)
+        return self.layout.interior_index
+
+    def _update_trapping(self):
+        """Lock water cut off from the outlet and gas cut off from the inlet; True if anything new."""
+        phi = self.layout.interior(self._phi)
+        water = (phi > 0) & (self.psi < 0)
+        new_water = water & ~water_connected_to_outlet(water, self.outlet, self.psi < 0) & (self.water_lock == -np.inf)
+        gas = phi < 0
+        new_gas = gas & ~gas_connected_to_inlet(gas, self.inlet) & (self.gas_lock == np.inf)
+        if not (new_water.any() or new_gas.any()):
+            return False
+        if new_water.any():
+            region = dilate(new_water)
+            self.water_lock[region] = np.maximum(self.water_lock[region], phi[region])
+        if new_gas.any():
+            region = dilate(new_gas)
+            self.gas_lock[region] = np.minimum(self.gas_lock[region], phi[region])
+        self._install(phi.copy())
+        return True
+
+    def equilibrate(self, curvature):
+        """Evolve the interface to rest at ``curvature``; returns a StepRecord.
+
+        The field is advanced in intervals short enough that the interface
+        cannot cross ``CHECK_TRAVEL`` node spacings in one.  After each interval
+        the trapping locks are updated and the motion of the free interface
+        since the previous check is measured.  Reinitialisation (which also
+        rebuilds the band) happens only when needed: once the interface has
+        moved ``CHECK_TRAVEL`` since the last one, when phi near the interface
+        has drifted ``GRADIENT_TOLERANCE`` from a signed distance, or when
+        the trapping locks change.  Reinitialisation nudges the zero level
+        set next to grains by a few hundredths of a node spacing, which is
+        not motion of the interface; so the first ``SETTLE_INTERVALS``
+        intervals after one are not measured.  Where curvature spreads the
+        level sets fast enough that reinitialisation recurs before the nudge
+        has relaxed, the interval test never passes; then the state just
+        before one reinitialisation is compared with the state just before
+        the previous one (the same phase of the cycle), against the same
+        speed tolerance.
+        """
+        s = self.settings
+        dx = self.grid.spacing
+        start = time.perf_counter()
+        timing = {"levelset": 0.0, "reinit": 0.0, "connectivity": 0.0}
+        dt = cfl_time_step(curvature, dx, self.grid.dim, s.cfl)
+        travel_per_step = (abs(curvature) + 1.0 / dx) * dt
+        interval = max(1, int(CHECK_TRAVEL * dx / travel_per_step))
+        driving = max(abs(curvature), 1.0 / self.packing.radii.max())
+        threshold = s.speed_tolerance * driving * interval * dt / dx
+        strides = self.layout.strides
+        lower, upper = self._lower.ravel(), self._upper.ravel()
+
+        tick = time.perf_counter()
+        band = self._reinitialise()
+        timing["reinit"] += time.perf_counter() - tick
+        reinitialised = self._phi.ravel().copy()
+        previous, settle = None, SETTLE_INTERVALS
+        cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
+        saturation = self.water_saturation()
+        steps, converged, moved = 0, False, np.inf
+        while steps < s.max_time_steps:
+            tick = time.perf_counter()
+            for _ in range(interval):
+                self._time_step(curvature, dt, band)
+            steps += interval
+            cycle_steps += interval
+            current = self._phi.ravel()
+            measured = previous is not None and settle <= 0
+            if measured:
+                moved = interface_displacement(previous, current, band, strides, lower, upper)
+            drift = interface_displacement(reinitialised, current, band, strides, lower, upper)
+            deviation = gradient_deviation(current, band, strides, lower, upper, dx)
+            tock = time.perf_counter()
+            timing["levelset"] += tock - tick
+            relocked = s.trapping and self._update_trapping()
+            change, saturation = abs(self.water_saturation() - saturation), self.water_saturation()
+            tick = time.perf_counter()
+            timing["connectivity"] += tick - tock
+            LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| off by %.3g, "
+                      "dSw %.3g%s", curvature, steps, moved if measured else np.nan, threshold, drift,
+                      deviation, change, ", new trapping" if relocked else "")
+            if measured and moved < threshold and change < s.saturation_tolerance:
+                converged = True
+                break
+            settle -= 1
+            if not (relocked or drift > CHECK_TRAVEL or deviation > GRADIENT_TOLERANCE):
+                previous = current.copy()
+                continue
+            if cycle_start is not None and not relocked:
+                moved = interface_displacement(cycle_start, current, band, strides, lower, upper)
+                LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, dSw %.3g",
+                          cycle_steps, moved, abs(saturation - cycle_saturation))
+                if moved < threshold * cycle_steps / interval and \
+                        abs(saturation - cycle_saturation) < s.saturation_tolerance:
+                    converged = True
+                    break
+            cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
+            lower, upper = self._lower.ravel(), self._upper.ravel()
+            band = self._reinitialise()
+            reinitialised = self._phi.ravel().copy()
+            previous, settle = None, SETTLE_INTERVALS
+            timing["reinit"] += time.perf_counter() - tick
+        if not converged:
+            warnings.warn(f"the interface did not come to rest at C = {curvature:g} within "
+                          f"{s.max_time_steps} time steps (largest motion {moved:.3g} node spacings "
+                          f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances",
+                          stacklevel=2)
+        tick = time.perf_counter()
+        spans = self.percolated()
+        timing["connectivity"] += time.perf_counter() - tick
+        return StepRecord(
+            curvature=float(curvature), water_saturation=saturation, interface_area=self.interface_area(),
+            percolated=spans, time_steps=steps, converged=converged,
+            wall_seconds=time.perf_counter() - start, levelset_seconds=timing["levelset"],
+            reinit_seconds=timing["reinit"], connectivity_seconds=timing["connectivity"])

@@ -1,0 +1,83 @@
+"""Drainage and imbibition over a curvature schedule, with progress and run files."""
+import sys
+import time
+
+from .io import RunFile
+from .pqs import PQSSolver
+
+
+def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None):
+    """Equilibrate ``solver`` at each curvature of ``schedule`` in turn.
+
+    Parameters
+    ----------
+    solver : PQSSolver
+    schedule : sequence of float
+    run_file : RunFile, optional
+        Receives every completed step (flushed at once).
+    progress : bool
+        Print one line per step to stderr: C, Sw, time steps, wall time.
+    first_index, total : int
+        Position of ``schedule[0]`` in the whole run and the run's length, for the progress display.
+
+    Returns
+    -------
+    list of StepRecord
+    """
+    total = total or first_index + len(schedule)
+    records = []
+    started = time.perf_counter()
+    for offset, curvature in enumerate(schedule):
+        record = solver.equilibrate(curvature)
+        if run_file is not None:
+            run_file.append(record, solver)
+        records.append(record)
+        if progress:
+            note = "  percolated" if record.percolated else ""
+            note += "" if record.converged else "  NOT CONVERGED"
+            print(f"[{first_index + offset + 1:>3}/{total}] C = {curvature:9.4g}  Sw = {record.water_saturation:.4f}"
+                  f"  steps = {record.time_steps:>6}  {record.wall_seconds:7.2f} s"
+                  f"  (total {time.perf_counter() - started:7.1f} s){note}", file=sys.stderr, flush=True)
+    return records
+
+
+def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+", settings=None,
+          progress=True, field_stride=1):
+    """Fixed-grain primary drainage of ``packing`` through ``schedule`` (rising curvatures).
+
+    Returns the solver at the end state and the list of StepRecord.
+    """
+    solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings)
+    run_file = RunFile.create(out, solver, "drainage", schedule, field_stride) if out else None
+    try:
+        records = run_schedule(solver, schedule, run_file, progress)
+    finally:
+        if run_file is not None:
+            run_file.close()
+    return solver, records
+
+
+def resume(path, progress=True):
+    """Continue an interrupted run file from its last complete step."""
+    with RunFile.open(path) as run_file:
+        done = run_file.truncate_to_fields()
+        schedule = run_file.schedule
+        if done >= len(schedule):
+            if progress:
+                print(f"{path}: all {len(schedule)} steps are complete", file=sys.stderr)
+            return run_file.solver(), []
+        solver = run_file.solver()
+        records = run_schedule(solver, schedule[done:], run_file, progress, first_index=done, total=len(schedule))
+    return solver, records
+
+
+def imbibe(source, schedule, out, progress=True, field_stride=1):
+    """Imbibition (falling curvatures) from the last state of the run file ``source``."""
+    with RunFile.open(source, "r") as drained:
+        solver = drained.solver()
+    run_file = RunFile.create(out, solver, "imbibition", schedule, field_stride)
+    try:
+        records = run_schedule(solver, schedule, run_file, progress)
+    finally:
+        run_file.close()
+    return solver, records

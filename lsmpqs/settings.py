@@ -1,0 +1,80 @@
+"""Typed numerical settings of the PQS solver.
+
+One explanation for all options lives here; the command line, the run file
+and the cases all pass a ``SolverSettings``.  Unknown keys are errors, never
+silently ignored.
+"""
+from dataclasses import asdict, dataclass, fields
+
+from .levelset import RUNGE_KUTTA_STAGES, SCHEMES
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How the interface is evolved to rest at each curvature.
+
+    Parameters
+    ----------
+    scheme : {'weno5', 'eno2'}
+        Upwind scheme of the driving term.
+    runge_kutta : {2, 3}
+        Order of the TVD Runge-Kutta time stepping.
+    cfl : float
+        Fraction of the explicit stability limit used as time step.
+    band_width : float
+        Half-width of the narrow band of evolved nodes, in node spacings.
+    narrow_band : bool
+        Evolve only the band (True) or every node (False, same answer, slower).
+    reinit_iterations : int
+        Pseudo-time steps of each reinitialisation to a signed distance.
+    speed_tolerance : float
+        The interface is at rest when its fastest point moves slower than this
+        fraction of the speed the driving curvature alone would give (b C).
+        This is what separates a meniscus creeping through a throat just above
+        its entry curvature from one at rest.
+    saturation_tolerance : float
+        ...and when the water saturation changes by less than this between checks.
+    max_time_steps : int
+        Time steps allowed at one curvature before the step is reported as not converged.
+    trapping : bool
+        Water cut off from the outlet stays water, and gas cut off from the
+        inlet stays gas.  Off: both are free to drain or vanish.
+    """
+
+    scheme: str = "weno5"
+    runge_kutta: int = 2
+    cfl: float = 0.5
+    band_width: float = 5.0
+    narrow_band: bool = True
+    reinit_iterations: int = 8
+    speed_tolerance: float = 1e-2
+    saturation_tolerance: float = 1e-4
+    max_time_steps: int = 200_000
+    trapping: bool = True
+
+    def __post_init__(self):
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {sorted(SCHEMES)}, got '{self.scheme}'")
+        if self.runge_kutta not in RUNGE_KUTTA_STAGES:
+            raise ValueError(f"runge_kutta must be one of {sorted(RUNGE_KUTTA_STAGES)}, got {self.runge_kutta}")
+        if not 0 < self.cfl <= 1:
+            raise ValueError(f"cfl must be in (0, 1], got {self.cfl}")
+        if self.band_width < 4:
+            raise ValueError(f"band_width must be at least 4 node spacings (the stencils reach 3), got {self.band_width}")
+        for name in ("speed_tolerance", "saturation_tolerance"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.reinit_iterations < 1 or self.max_time_steps < 1:
+            raise ValueError("reinit_iterations and max_time_steps must be at least 1")
+
+    @classmethod
+    def from_dict(cls, values):
+        """Settings from a mapping; unknown keys are an error that lists the known ones."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(values) - known
+        if unknown:
+            raise ValueError(f"unknown solver settings {sorted(unknown)}; known: {sorted(known)}")
+        return cls(**values)
+
+    def to_dict(self):
+        return asdict(self)
