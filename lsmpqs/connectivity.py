@@ -24,11 +24,11 @@ def parse_face(name, dim):
     return axis, side
 
 
-def face_slice(shape, face):
-    """Index of the nodes on one box face, face = (axis, side)."""
+def face_slice(shape, face, depth=0):
+    """Index of the nodes on one box face, face = (axis, side), or ``depth`` planes in from it."""
     axis, side = face
     index = [slice(None)] * len(shape)
-    index[axis] = 0 if side < 0 else shape[axis] - 1
+    index[axis] = depth if side < 0 else shape[axis] - 1 - depth
     return tuple(index)
 
 
@@ -52,9 +52,13 @@ def water_connected_to_outlet(water, outlet, pore):
 
 
 def percolates(gas, inlet, outlet):
-    """True when one gas component spans from the inlet face to the outlet face."""
+    """True when one gas component spans from the inlet face to the outlet.
+
+    The outlet's own node plane is the water reservoir, so gas arriving in the
+    plane next to it has crossed the sample.
+    """
     spanning = gas_connected_to_inlet(gas, inlet)
-    return bool(spanning[face_slice(gas.shape, outlet)].any())
+    return bool(spanning[face_slice(gas.shape, outlet, depth=1)].any())
 
 
 def dilate(region):

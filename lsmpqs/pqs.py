@@ -118,6 +118,8 @@ class PQSSolver:
         self.layout = PaddedLayout(self.grid.shape)
         self._scheme = SCHEMES[self.settings.scheme]
         self._weights = self.grid.node_weights()
+        for face in (self.inlet, self.outlet):  # the reservoirs are not part of the sample
+            self._weights[face_slice(self.grid.shape, face)] = 0.0
         dx = self.grid.spacing
         self._band = self.settings.band_width * dx
         self._outer = self._band + BUFFER * dx
@@ -125,11 +127,12 @@ class PQSSolver:
         self._pore_volume = self._volume(self.psi)
         self.water_lock = np.full(self.grid.shape, -np.inf)
         self.gas_lock = np.full(self.grid.shape, np.inf)
-        self._reservoir = self._reservoir_distance()
-        phi = np.minimum(self.layout.interior(self._reservoir), self._outer)
+        self._gas_reservoir = self._reservoir_distance(self.inlet)
+        self._water_reservoir = -self._reservoir_distance(self.outlet)
+        phi = np.minimum(self.layout.interior(self._gas_reservoir), self._outer)
         if initial_gas is not None:
             phi = np.minimum(phi, initial_gas)
-        self._install(np.maximum(phi, self.psi))
+        self._install(np.maximum(np.maximum(phi, self.psi), self.layout.interior(self._water_reservoir)))
 
     # --- state ---------------------------------------------------------------------------
     @property
@@ -151,17 +154,20 @@ class PQSSolver:
         self._install(np.asarray(state["phi"], dtype=float))
 
     def _install(self, phi):
-        self._lower = self.layout.pad(np.maximum(self.psi, self.water_lock))
-        upper = self.layout.pad(np.minimum(self.layout.interior(self._reservoir), self.gas_lock))
-        ghosts = self.layout.face_ghosts(*self.inlet)
-        upper[ghosts] = self._reservoir[ghosts]
-        self._upper = upper
+        inner = self.layout.interior
+        lower = self.layout.pad(np.maximum(np.maximum(self.psi, inner(self._water_reservoir)), self.water_lock))
+        upper = self.layout.pad(np.minimum(inner(self._gas_reservoir), self.gas_lock))
+        for face, bound, reservoir in ((self.outlet, lower, self._water_reservoir),
+                                       (self.inlet, upper, self._gas_reservoir)):
+            ghosts = self.layout.face_ghosts(*face)
+            bound[ghosts] = reservoir[ghosts]
+        self._lower, self._upper = lower, upper
         self._phi = self.layout.pad(phi)
         self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
 
-    def _reservoir_distance(self):
-        """Signed distance to the gas reservoir: the inlet face thickened by half a node spacing."""
-        axis, side = self.inlet
+    def _reservoir_distance(self, face):
+        """Signed distance to a reservoir: the face's node plane thickened by half a node spacing."""
+        axis, side = face
         dx = self.grid.spacing
         index = np.arange(-GHOST, self.grid.shape[axis] + GHOST) * dx
         distance = (index if side < 0 else index[-1 - GHOST] - index) - 0.5 * dx
@@ -184,7 +190,7 @@ class PQSSolver:
         return self.layout.interior(self._phi) < 0
 
     def percolated(self):
-        """Does gas connected to the inlet reach the outlet face?"""
+        """Does gas connected to the inlet reach the outlet (the node plane next to its reservoir)?"""
         return percolates(self.gas(), self.inlet, self.outlet)
 
     def interface_area(self):
@@ -205,18 +211,26 @@ class PQSSolver:
         return float(np.sum(delta * norm * free * self._weights)) * self.grid.voxel_volume
 
     def free_interface_curvature(self, clearance):
-        """Curvature at the nodes next to the interface farther than ``clearance`` from any grain."""
+        """Curvature of the free interface, sampled at the nodes next to it farther than ``clearance`` from grains.
+
+        The curvature at a node lies on the level set through that node, a
+        distance phi from the interface; it is carried to the interface as
+        for an umbilic surface, kappa_0 = kappa / (1 - phi kappa / (d - 1)),
+        exact for circles and spheres.
+        """
         phi = self.layout.interior(self._phi)
-        selected = (np.abs(phi) < 0.5 * self.grid.spacing) & (self.psi < -clearance) \
-            & (self.water_lock < -1e300) & (self.gas_lock > 1e300)
+        selected = (np.abs(phi) < self.grid.spacing) & (self.psi < -clearance) \
+            & (self.water_lock == -np.inf) & (self.gas_lock == np.inf)
         nodes = self.layout.interior_index.reshape(self.grid.shape)[selected]
-        return curvature_at(self._phi.ravel(), nodes, self.layout.strides, self.grid.spacing)
+        kappa = curvature_at(self._phi.ravel(), nodes, self.layout.strides, self.grid.spacing)
+        return kappa / (1.0 - phi[selected] * kappa / (self.grid.dim - 1))
 
     # --- evolution -----------------------------------------------------------------------
     def _fill_ghosts(self, field):
         self.layout.fill_ghosts(field)
-        ghosts = self.layout.face_ghosts(*self.inlet)
-        field[ghosts] = np.maximum(np.minimum(field[ghosts], self._upper[ghosts]), self._lower[ghosts])
+        for face in (self.inlet, self.outlet):
+            ghosts = self.layout.face_ghosts(*face)
+            field[ghosts] = np.maximum(np.minimum(field[ghosts], self._upper[ghosts]), self._lower[ghosts])
 
     def _time_step(self, curvature, dt, band):
         alphas = RUNGE_KUTTA_STAGES[self.settings.runge_kutta]

@@ -1,0 +1,126 @@
+"""Command line: ``python -m lsmpqs drain|imbibe ...``.
+
+Examples
+--------
+::
+
+    python -m lsmpqs drain pack.txt --box 0,0,10,6 --curvature 1:8:0.25 \\
+        --voxels-per-radius 8 --out run.h5
+    python -m lsmpqs drain pack.txt ... --out run.h5 --resume   # continue after a stop
+    python -m lsmpqs imbibe run.h5 --curvature 8:0.5:-0.25      # writes run-imbibition.h5
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from .io import RunFile, RunFileError
+from .packing import Packing, PackingError, read_text
+from .pqs import parse_schedule
+from .run import drain, imbibe, resume
+from .settings import SolverSettings
+
+
+def _box(text):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a comma-separated list of numbers") from None
+    if len(values) not in (4, 6):
+        raise argparse.ArgumentTypeError(f"--box takes X0,Y0,X1,Y1 (2D) or X0,Y0,Z0,X1,Y1,Z1 (3D), got {len(values)} numbers")
+    half = len(values) // 2
+    return np.array([values[:half], values[half:]])
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="python -m lsmpqs", description=__doc__.split("\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    drain_cmd = commands.add_parser("drain", help="primary drainage with fixed grains")
+    drain_cmd.add_argument("packing", help="packing in YADE text format (#format x_y_z_r)")
+    drain_cmd.add_argument("--box", type=_box, required=True, help="X0,Y0[,Z0],X1,Y1[,Z1]")
+    drain_cmd.add_argument("--curvature", required=True, help="START:STOP:STEP, rising (1/length)")
+    drain_cmd.add_argument("--voxels-per-radius", type=float, required=True,
+                           help="grid nodes per smallest grain radius")
+    drain_cmd.add_argument("--out", required=True, help="run file (HDF5) to write")
+    drain_cmd.add_argument("--inlet", default="x-", help="gas reservoir face (default x-)")
+    drain_cmd.add_argument("--outlet", default="x+", help="water exit face (default x+)")
+    drain_cmd.add_argument("--no-trapping", action="store_true", help="let cut-off water drain")
+    drain_cmd.add_argument("--dim", type=int, choices=(2, 3), help="force 2D or 3D (default: 2D if all z are equal)")
+    drain_cmd.add_argument("--resume", action="store_true", help="continue --out from its last complete step")
+    drain_cmd.add_argument("--scheme", choices=("weno5", "eno2"), default="weno5")
+    drain_cmd.add_argument("--speed-tolerance", type=float, default=SolverSettings.speed_tolerance,
+                           help="interface at rest below this fraction of the driving speed")
+    drain_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
+    drain_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
+
+    imbibe_cmd = commands.add_parser("imbibe", help="imbibition from the end of a drainage run")
+    imbibe_cmd.add_argument("run", help="drainage run file to start from")
+    imbibe_cmd.add_argument("--curvature", required=True, help="START:STOP:STEP, falling")
+    imbibe_cmd.add_argument("--out", help="run file to write (default RUN-imbibition.h5)")
+    imbibe_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
+    imbibe_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
+    return parser
+
+
+def _drain(args):
+    if args.resume and os.path.exists(args.out):
+        _check_resumable(args)
+        return resume(args.out, progress=not args.quiet)
+    centres, radii = read_text(args.packing, dim=args.dim)
+    if args.box.shape[1] != centres.shape[1]:
+        raise PackingError(f"the packing is {centres.shape[1]}D but --box gives {args.box.shape[1]}D corners")
+    packing = Packing(centres, radii, args.box)
+    settings = SolverSettings(trapping=not args.no_trapping, scheme=args.scheme,
+                              speed_tolerance=args.speed_tolerance)
+    schedule = parse_schedule(args.curvature, +1)
+    return drain(packing, schedule, args.voxels_per_radius, out=args.out, inlet=args.inlet, outlet=args.outlet,
+                 settings=settings, progress=not args.quiet, field_stride=args.field_stride)
+
+
+def _check_resumable(args):
+    """--resume continues only the run these arguments describe."""
+    with RunFile.open(args.out, "r") as run_file:
+        saved = run_file.schedule
+        wanted = parse_schedule(args.curvature, +1)
+        if saved.shape != wanted.shape or not np.allclose(saved, wanted):
+            raise RunFileError(f"{args.out} was run with another curvature schedule; "
+                               "remove --resume or the file to start afresh")
+        if float(run_file.attrs["voxels_per_radius"]) != args.voxels_per_radius:
+            raise RunFileError(f"{args.out} was run at {run_file.attrs['voxels_per_radius']} voxels per radius")
+
+
+def _imbibe(args):
+    out = args.out or os.path.splitext(args.run)[0] + "-imbibition.h5"
+    return imbibe(args.run, parse_schedule(args.curvature, -1), out, progress=not args.quiet,
+                  field_stride=args.field_stride)
+
+
+def _join_negative_values(argv):
+    """Let '--box -1,0,1,1' mean '--box=-1,0,1,1' (argparse takes '-1,...' for an option)."""
+    joined, pending = [], None
+    for arg in argv:
+        if pending is not None:
+            joined.append(f"{pending}={arg}")
+            pending = None
+        elif arg in ("--box", "--curvature"):
+            pending = arg
+        else:
+            joined.append(arg)
+    return joined + ([pending] if pending else [])
+
+
+def main(argv=None):
+    args = _parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
+    try:
+        _, records = _drain(args) if args.command == "drain" else _imbibe(args)
+    except (PackingError, RunFileError, ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("stopped: every completed step is in the run file; continue with --resume", file=sys.stderr)
+        return 130
+    if records and not all(r.converged for r in records):
+        print("warning: some steps did not come to rest (see NOT CONVERGED above)", file=sys.stderr)
+    return 0

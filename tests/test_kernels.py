@@ -1,0 +1,102 @@
+"""Each numba kernel against a slow numpy reference or an analytic value on a small grid."""
+import numpy as np
+import pytest
+
+from lsmpqs import Grid, Packing
+from lsmpqs.geometry import mask_level_set
+from lsmpqs.levelset import (PaddedLayout, cfl_time_step, curvature_at, interface_displacement, pqs_stage,
+                             reinitialise_step, subcell_distances)
+from lsmpqs.levelset.stencils import ENO2, WENO5
+
+
+def _sphere_field(dim, n=33, radius=0.6):
+    """Signed distance to a circle/sphere of ``radius`` centred in [-1, 1]^dim, padded."""
+    grid = Grid((n,) * dim, 2.0 / (n - 1), (-1.0,) * dim)
+    axes = np.meshgrid(*[grid.axis_coordinates(k) for k in range(dim)], indexing="ij")
+    layout = PaddedLayout(grid.shape)
+    return grid, layout, layout.pad(np.sqrt(sum(a ** 2 for a in axes)) - radius)
+
+
+def test_mask_level_set_matches_brute_force():
+    rng = np.random.default_rng(1)
+    centres, radii = rng.uniform(0, 4, (12, 3)), rng.uniform(0.3, 0.8, 12)
+    packing = Packing(centres, radii, [[0, 0, 0], [4, 4, 4]])
+    grid = Grid.for_box(packing.box, 0.1)
+    reach = 0.5
+    psi = mask_level_set(packing, grid, reach)
+    axes = np.meshgrid(*[grid.axis_coordinates(k) for k in range(3)], indexing="ij")
+    nodes = np.stack(axes, axis=-1)
+    depth = radii - np.linalg.norm(nodes[..., None, :] - centres, axis=-1)
+    assert np.allclose(psi, np.maximum(depth.max(axis=-1), -reach), atol=1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_curvature_of_circle_and_sphere(dim):
+    grid, layout, phi = _sphere_field(dim)
+    near = np.abs(layout.interior(phi)) < grid.spacing
+    nodes = layout.interior_index.reshape(grid.shape)[near]
+    kappa = curvature_at(phi.ravel(), nodes, layout.strides, grid.spacing)
+    radius = 0.6 + layout.interior(phi)[near]
+    # central differences of an exact distance function: second order, ~1 % at dx/R = 0.1
+    assert np.allclose(kappa, (dim - 1) / radius, rtol=0.01)
+
+
+def test_curvature_is_exact_for_a_quadratic_field():
+    # central differences reproduce the first and second derivatives of a quadratic exactly,
+    # so the kernel must match div(grad phi / |grad phi|) evaluated analytically
+    grid = Grid((9, 8, 7), 0.1, (0, 0, 0))
+    layout = PaddedLayout(grid.shape)
+    x, y, z = np.meshgrid(*[grid.axis_coordinates(k) for k in range(3)], indexing="ij")
+    field = layout.pad(0.3 * x ** 2 + 0.2 * y * z + 0.5 * z ** 2 + x)
+    kappa = curvature_at(field.ravel(), layout.interior_index, layout.strides, grid.spacing).reshape(grid.shape)
+    gx, gy, gz = 0.6 * x + 1.0, 0.2 * z, 0.2 * y + z
+    hxx, hzz, hyz = 0.6, 1.0, 0.2
+    norm_sq = gx ** 2 + gy ** 2 + gz ** 2
+    exact = (norm_sq * (hxx + hzz) - (gx ** 2 * hxx + gz ** 2 * hzz + 2 * gy * gz * hyz)) / norm_sq ** 1.5
+    inside = (slice(1, -1),) * 3  # the mirror ghosts are not the quadratic's continuation
+    assert np.allclose(kappa[inside], exact[inside], rtol=1e-9)
+
+
+@pytest.mark.parametrize("scheme", [ENO2, WENO5])
+def test_circle_grows_and_shrinks_at_its_curvature(scheme):
+    # phi_t + (C - kappa)|grad phi| = 0: a circle of radius R is at rest at C = 1/R,
+    # grows for C > 1/R and shrinks for C < 1/R; over a short time its radius changes at (C - 1/R).
+    grid, layout, phi0 = _sphere_field(2, n=65)
+    unlocked_low, unlocked_high = np.full_like(phi0, -np.inf).ravel(), np.full_like(phi0, np.inf).ravel()
+    band = layout.interior_index
+    for curvature, sign in ((1 / 0.6, 0), (3.0, -1), (0.5, +1)):
+        phi, spare = phi0.copy(), phi0.copy()
+        dt = cfl_time_step(curvature, grid.spacing, 2, 0.5)
+        steps = 40
+        for _ in range(steps):
+            layout.fill_ghosts(phi)
+            pqs_stage(phi.ravel(), phi.ravel(), spare.ravel(), 0.0, band, layout.strides, grid.spacing, dt,
+                      curvature, scheme, unlocked_low, unlocked_high)
+            phi, spare = spare, phi
+        centre = layout.interior(phi)[32, 32:]
+        crossing = np.nonzero(centre >= 0)[0][0]
+        radius = grid.spacing * (crossing - 1 + centre[crossing - 1] / (centre[crossing - 1] - centre[crossing]))
+        expected = 0.6 + (curvature - 1 / 0.6) * steps * dt
+        assert abs(radius - expected) < 0.1 * grid.spacing, (curvature, radius, expected)
+
+
+def test_reinitialisation_restores_distance_and_keeps_the_interface():
+    grid, layout, exact = _sphere_field(2, n=65)
+    inner = layout.interior(exact)
+    distorted = layout.pad(inner * (1.5 + 0.4 * np.tanh(4 * inner)))
+    nodes = layout.interior_index
+    near = np.empty(nodes.size, dtype=np.bool_)
+    distance = np.empty(nodes.size)
+    subcell_distances(distorted.ravel(), nodes, layout.strides, near, distance)
+    phi, spare = distorted.copy(), distorted.copy()
+    for _ in range(30):
+        layout.fill_ghosts(phi)
+        reinitialise_step(phi.ravel(), spare.ravel(), distorted.ravel(), nodes, near, distance, layout.strides,
+                          grid.spacing, 0.3 * grid.spacing, WENO5)
+        phi, spare = spare, phi
+    band = np.abs(inner) < 4 * grid.spacing
+    # second order: a twentieth of a node spacing on this circle (kappa dx = 0.05); the distortion was 0.5 dx
+    assert np.abs(layout.interior(phi) - inner)[band].max() < 0.1 * grid.spacing
+    moved = interface_displacement(distorted.ravel(), phi.ravel(), nodes, layout.strides,
+                                   np.full(phi.size, -np.inf), np.full(phi.size, np.inf))
+    assert moved < 0.02
