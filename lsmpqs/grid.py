@@ -6,9 +6,11 @@ A node on a face therefore stands for half a voxel, on an edge for a quarter:
 ``node_weights`` gives these trapezoid weights for volume and area sums.
 """
 from dataclasses import dataclass
-import warnings
+import logging
 
 import numpy as np
+
+LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -35,7 +37,7 @@ class Grid:
 
         Each axis gets ``round(length / spacing) + 1`` nodes.  When a box length
         is not a whole number of spacings the last node, and with it the mirror
-        plane, moves by less than half a spacing; this is warned about, since a
+        plane, moves by less than half a spacing; this is logged, since a
         mirror plane meant to pass through grain centres then misses them.
         """
         box = np.asarray(box, dtype=float)
@@ -44,11 +46,10 @@ class Grid:
         mismatch = np.abs(cells * spacing - length)
         if (mismatch > 1e-6 * length).any():
             k = int(np.argmax(mismatch))
-            warnings.warn(
+            LOG.info(
                 f"box length {length[k]:g} along {'xyz'[k]} is not a whole number of grid spacings "
                 f"({spacing:g}); the grid ends {cells[k] * spacing - length[k]:+.3g} from the box face. "
-                "Choose box lengths that are multiples of the spacing to keep the mirror planes exact.",
-                stacklevel=2)
+                "Choose box lengths that are multiples of the spacing to keep the mirror planes exact.")
         return cls(tuple(int(c) + 1 for c in cells), float(spacing), tuple(float(o) for o in box[0]))
 
     @property

@@ -6,7 +6,7 @@ Layout::
                      settings (JSON), spacing, origin, shape, schedule
     /packing/        centres, radii, box
     /steps/          one row per completed step: curvature, water_saturation, percolated,
-                     interface_area, time_steps, converged, wall_seconds,
+                     interface_area, time_steps, node_updates, converged, wall_seconds,
                      levelset_seconds, reinit_seconds, connectivity_seconds
     /fields/         phi, psi, water_lock, gas_lock of the last completed step
                      (attrs spacing, origin); what --resume and imbibition start from
@@ -59,7 +59,8 @@ class RunFile:
             packing[name] = getattr(solver.packing, name)
         steps = h5.create_group("steps")
         for name in STEP_FIELDS:
-            dtype = bool if name in ("percolated", "converged") else (np.int64 if name == "time_steps" else float)
+            dtype = bool if name in ("percolated", "converged") else (
+                np.int64 if name in ("time_steps", "node_updates") else float)
             steps.create_dataset(name, shape=(0,), maxshape=(None,), dtype=dtype)
         group = h5.create_group("fields")
         group.attrs.update({"spacing": grid.spacing, "origin": np.array(grid.origin)})

@@ -137,3 +137,63 @@ def write_text(path, packing):
         f.write("#format x_y_z_r\n")
         for c, r in zip(centres, packing.radii):
             f.write(f"{c[0]!r} {c[1]!r} {c[2]!r} {r!r}\n")
+
+
+def random_packing(n_grains, dim, radius_range=(1.0, 1.0), solid_fraction=None, seed=0,
+                   tolerance=0.01, max_sweeps=20000):
+    """A dense random packing in a square/cubic box, by overlap removal.
+
+    Grains are placed uniformly at random in a box sized for ``solid_fraction``
+    and pushed apart pairwise until no two overlap by more than ``tolerance``
+    times the smaller radius.  Centres stay inside the box, so grains cross
+    its faces as in a sample cut from a larger packing.  Reproducible: the
+    same arguments give the same packing.
+
+    Parameters
+    ----------
+    n_grains : int
+    dim : {2, 3}
+    radius_range : (float, float)
+        Radii are uniform in this range.
+    solid_fraction : float, optional
+        Target area (2D) or volume (3D) fraction of grains; default 0.80 in 2D,
+        0.58 in 3D, close to random close packing.
+    seed : int
+    tolerance : float
+        Overlap accepted, as a fraction of the smaller radius of a pair.
+
+    Returns
+    -------
+    Packing
+    """
+    from scipy.spatial import cKDTree
+
+    if dim not in (2, 3):
+        raise PackingError(f"dim must be 2 or 3, got {dim}")
+    if n_grains < 1:
+        raise PackingError("the packing is empty: give at least one grain")
+    solid_fraction = solid_fraction or (0.80 if dim == 2 else 0.58)
+    rng = np.random.default_rng(seed)
+    radii = rng.uniform(radius_range[0], radius_range[1], n_grains)
+    unit = np.pi if dim == 2 else 4.0 / 3.0 * np.pi
+    side = (np.sum(unit * radii ** dim) / solid_fraction) ** (1.0 / dim)
+    centres = rng.uniform(0.0, side, (n_grains, dim))
+    for _ in range(max_sweeps):
+        pairs = cKDTree(centres).query_pairs(2.0 * radii.max(), output_type="ndarray")
+        if len(pairs) == 0:
+            break
+        i, j = pairs[:, 0], pairs[:, 1]
+        delta = centres[j] - centres[i]
+        distance = np.maximum(np.linalg.norm(delta, axis=1), 1e-12)
+        overlap = radii[i] + radii[j] - distance
+        touching = overlap > 0
+        if not np.any(overlap > tolerance * np.minimum(radii[i], radii[j])):
+            break
+        push = (0.5 * overlap[touching] / distance[touching])[:, None] * delta[touching]
+        np.add.at(centres, i[touching], -push)
+        np.add.at(centres, j[touching], push)
+        np.clip(centres, 0.0, side, out=centres)
+    else:
+        raise PackingError(f"could not remove the overlaps of {n_grains} grains at solid fraction "
+                           f"{solid_fraction:g} in {max_sweeps} sweeps; lower the solid fraction")
+    return Packing(centres, radii, [[0.0] * dim, [side] * dim])

@@ -30,6 +30,7 @@ from .connectivity import (dilate, face_slice, gas_connected_to_inlet, parse_fac
                            water_connected_to_outlet)
 from .geometry import mask_level_set
 from .grid import Grid
+from .morphology import sphere_invasion
 from .levelset import (GHOST, RUNGE_KUTTA_STAGES, SCHEMES, PaddedLayout, cfl_time_step, clamp_nodes,
                        curvature_at, gradient_deviation, interface_displacement, nodes_near, nodes_within, pqs_stage, reinitialise_step,
                        subcell_distances)
@@ -52,6 +53,7 @@ class StepRecord:
     interface_area: float
     percolated: bool
     time_steps: int
+    node_updates: int
     converged: bool
     wall_seconds: float
     levelset_seconds: float
@@ -133,6 +135,7 @@ class PQSSolver:
         if initial_gas is not None:
             phi = np.minimum(phi, initial_gas)
         self._install(np.maximum(np.maximum(phi, self.psi), self.layout.interior(self._water_reservoir)))
+        self.last_curvature = -np.inf
 
     # --- state ---------------------------------------------------------------------------
     @property
@@ -289,6 +292,16 @@ class PQSSolver:
         self._install(phi.copy())
         return True
 
+    def _invade_by_spheres(self, curvature):
+        """Add to the gas every ball of the meniscus radius that can slide there from the gas."""
+        balls = sphere_invasion(self.psi, self.gas(), face_slice(self.grid.shape, self.inlet), curvature,
+                                self.grid.spacing)
+        if balls is None:
+            return
+        phi = self.layout.interior(self._phi)
+        phi[...] = np.maximum(np.minimum(phi, np.maximum(balls, -self._outer)), self.layout.interior(self._lower))
+        self._fill_ghosts(self._phi)
+
     def equilibrate(self, curvature):
         """Evolve the interface to rest at ``curvature``; returns a StepRecord.
 
@@ -319,6 +332,9 @@ class PQSSolver:
         driving = max(abs(curvature), 1.0 / self.packing.radii.max())
         threshold = s.speed_tolerance * driving * interval * dt / dx
         strides = self.layout.strides
+        if s.morphological_start and curvature > max(self.last_curvature, 0.0):
+            self._invade_by_spheres(curvature)
+        self.last_curvature = curvature
         lower, upper = self._lower.ravel(), self._upper.ravel()
 
         tick = time.perf_counter()
@@ -328,12 +344,13 @@ class PQSSolver:
         previous, settle = None, SETTLE_INTERVALS
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
         saturation = self.water_saturation()
-        steps, converged, moved = 0, False, np.inf
+        steps, updates, converged, moved = 0, 0, False, np.inf
         while steps < s.max_time_steps:
             tick = time.perf_counter()
             for _ in range(interval):
                 self._time_step(curvature, dt, band)
             steps += interval
+            updates += interval * band.shape[0] * s.runge_kutta
             cycle_steps += interval
             current = self._phi.ravel()
             measured = previous is not None and settle <= 0
@@ -381,6 +398,6 @@ class PQSSolver:
         timing["connectivity"] += time.perf_counter() - tick
         return StepRecord(
             curvature=float(curvature), water_saturation=saturation, interface_area=self.interface_area(),
-            percolated=spans, time_steps=steps, converged=converged,
+            percolated=spans, time_steps=steps, node_updates=updates, converged=converged,
             wall_seconds=time.perf_counter() - start, levelset_seconds=timing["levelset"],
             reinit_seconds=timing["reinit"], connectivity_seconds=timing["connectivity"])

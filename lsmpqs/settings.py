@@ -39,6 +39,11 @@ class SolverSettings:
     trapping : bool
         Water cut off from the outlet stays water, and gas cut off from the
         inlet stays gas.  Off: both are free to drain or vanish.
+    morphological_start : bool
+        Start each drainage step from the gas plus every ball of the meniscus
+        radius that can slide there from the gas (see ``lsmpqs.morphology``):
+        Haines jumps then take a few relaxation checks instead of a long
+        explicit march.  Off: the interface marches from where it rested.
     """
 
     scheme: str = "weno5"
@@ -51,6 +56,7 @@ class SolverSettings:
     saturation_tolerance: float = 1e-4
     max_time_steps: int = 200_000
     trapping: bool = True
+    morphological_start: bool = True
 
     def __post_init__(self):
         if self.scheme not in SCHEMES:

@@ -1,0 +1,55 @@
+"""Speed of the fixed-grain solver on the two reference packings of the issue.
+
+For a 3D random pack of 100 spheres at 10 voxels per radius and a 2D pack of
+300 disks, drain through a few curvature steps and print, per step: time
+steps, wall time, its split into level-set time, reinitialisation and
+connectivity, and nanoseconds per node update (one node, one Runge-Kutta
+stage).  The two settings of ``morphological_start`` are run on the same
+packing in the same process, and their wall-time ratio is printed.
+
+    python3 benchmarks/speed.py [--quick]
+"""
+import argparse
+import time
+
+import numpy as np
+
+from lsmpqs import PQSSolver, SolverSettings
+from lsmpqs.packing import random_packing
+
+parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
+parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
+args = parser.parse_args()
+
+CASES = [
+    # name, packing, voxels per radius, curvatures (1/radius)
+    ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
+    ("2D, 300 disks", random_packing(300, 2, radius_range=(0.8, 1.2), seed=1), 4 if args.quick else 8,
+     [1.5, 2.0, 2.5, 3.0]),
+]
+
+
+def run(packing, voxels, schedule, morphological_start):
+    settings = SolverSettings(max_time_steps=args.max_time_steps, morphological_start=morphological_start)
+    solver = PQSSolver(packing, voxels, settings=settings)
+    started = time.perf_counter()
+    records = [solver.equilibrate(c) for c in schedule]
+    return solver, records, time.perf_counter() - started
+
+
+print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
+      f"{'reinit':>7} {'connect':>7} {'ns/update':>9}  converged")
+for name, packing, voxels, schedule in CASES:
+    totals = {}
+    for start in (True, False):
+        solver, records, total = run(packing, voxels, schedule, start)
+        totals[start] = total
+        for r in records:
+            ns = 1e9 * r.levelset_seconds / max(r.node_updates, 1)
+            print(f"{name:<18} {'morph' if start else 'march':<7} {r.curvature:5.2f} {r.water_saturation:6.3f} "
+                  f"{r.time_steps:7d} {r.wall_seconds:7.2f} {r.levelset_seconds:8.2f} {r.reinit_seconds:7.2f} "
+                  f"{r.connectivity_seconds:7.2f} {ns:9.1f}  {r.converged}", flush=True)
+    print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
+          f"{totals[True]:.1f} s with the morphological start, {totals[False]:.1f} s marching: "
+          f"ratio {totals[False] / totals[True]:.2f}\n", flush=True)

@@ -1,0 +1,55 @@
+"""Fixed-grain drainage of a 2D random packing: the standalone demo (no YADE needed).
+
+Gas enters from the left face, water leaves at the right; the curvature is
+raised step by step until the gas spans the sample.  Writes the run file and
+a figure of the capillary pressure curve with the gas at three stages.
+
+    python3 cases/demo_drainage.py --out runs/demo [--grains 80] [--voxels-per-radius 8]
+"""
+import argparse
+import os
+
+import h5py
+import numpy as np
+
+from lsmpqs import plot
+from lsmpqs.packing import random_packing, write_text
+from lsmpqs.pqs import curvature_schedule
+from lsmpqs.run import drain
+
+parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+parser.add_argument("--out", default="runs/demo", help="folder for the run file and figure")
+parser.add_argument("--grains", type=int, default=80)
+parser.add_argument("--voxels-per-radius", type=float, default=8)
+parser.add_argument("--seed", type=int, default=3)
+args = parser.parse_args()
+os.makedirs(args.out, exist_ok=True)
+
+# A random close packing of disks with radii 0.8-1.2 (grain radius units)
+packing = random_packing(args.grains, 2, radius_range=(0.8, 1.2), seed=args.seed)
+write_text(os.path.join(args.out, "packing.txt"), packing)
+
+# Drainage from C = 1 to 8 per unit length, in steps of 0.25
+run_path = os.path.join(args.out, "drainage.h5")
+schedule = curvature_schedule(1.0, 8.0, 0.25, +1)
+solver, records = drain(packing, schedule, args.voxels_per_radius, out=run_path)
+
+# Figure: C-Sw curve, gas at the first step, half-way and at percolation
+curvature = np.array([r.curvature for r in records])
+saturation = np.array([r.water_saturation for r in records])
+percolated = np.array([r.percolated for r in records])
+first = int(np.argmax(percolated)) if percolated.any() else len(records) - 1
+shown = [0, first // 2, first]
+fig, axes = plot.figure(4)
+plot.capillary_curve(axes[0], curvature, saturation, percolated, label="fixed grains")
+axes[0].set_title("drainage", fontsize=9)
+with h5py.File(run_path, "r") as run:
+    for ax, index in zip(axes[1:], shown):
+        plot.gas_configuration(ax, run["snapshots"][f"{index:04d}"][...], solver.grid, packing,
+                               title=f"C = {curvature[index]:.2f}, Sw = {saturation[index]:.2f}")
+figure_path = os.path.join(args.out, "drainage.png")
+plot.save(fig, figure_path)
+
+entry = curvature[first] if percolated.any() else None
+print(f"gas percolated at C = {entry}" if entry else "gas did not percolate within the schedule")
+print(f"run file: {run_path}\nfigure:   {figure_path}")

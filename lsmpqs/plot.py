@@ -1,0 +1,59 @@
+"""Figures of runs: capillary pressure curves and 2D gas configurations (matplotlib, optional)."""
+import numpy as np
+
+
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        raise ImportError("figures need matplotlib: apt-get install python3-matplotlib or pip install matplotlib") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def capillary_curve(ax, curvature, water_saturation, percolated=None, label=None, **style):
+    """Drainage or imbibition curve: C against Sw, the percolation point marked."""
+    line, = ax.plot(water_saturation, curvature, marker="o", markersize=3, label=label, **style)
+    if percolated is not None and np.any(percolated):
+        first = int(np.argmax(percolated))
+        ax.plot(water_saturation[first], curvature[first], marker="*", markersize=12, color=line.get_color())
+    ax.set_xlabel("water saturation $S_w$")
+    ax.set_ylabel("curvature $C$ (1/length)")
+    ax.set_xlim(-0.02, 1.02)
+    return line
+
+
+def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None):
+    """Gas (phi < 0) in red over a 2D packing, grain outlines black (and moved ones red)."""
+    from matplotlib.patches import Circle
+
+    x0, y0 = grid.origin
+    x1, y1 = grid.upper
+    ax.imshow((phi < 0).T, origin="lower", extent=(x0, x1, y0, y1), cmap="Reds", vmin=0, vmax=1.4,
+              interpolation="nearest")
+    for outline, colour in ((packing.centres if centres is None else centres, "black"), (moved_centres, "red")):
+        if outline is None:
+            continue
+        for c, r in zip(outline, packing.radii):
+            ax.add_patch(Circle(c, r, fill=False, color=colour, linewidth=0.6))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
+def figure(n_columns, width=3.2, height=3.0):
+    """A row of axes."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, n_columns, figsize=(width * n_columns, height), squeeze=False)
+    return fig, axes[0]
+
+
+def save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    _pyplot().close(fig)
