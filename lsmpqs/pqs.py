@@ -38,7 +38,7 @@ from .settings import SolverSettings
 
 LOG = logging.getLogger(__name__)
 CHECK_TRAVEL = 0.75   # node spacings the interface may travel in one check interval, and between rebuilds
-GRADIENT_TOLERANCE = 0.2  # mean | |grad phi| - 1 | at the interface that calls for reinitialisation
+GRADIENT_TOLERANCE = 0.1  # growth of mean | |grad phi| - 1 | at the interface that calls for reinitialisation
 SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
 BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
@@ -311,7 +311,8 @@ class PQSSolver:
         since the previous check is measured.  Reinitialisation (which also
         rebuilds the band) happens only when needed: once the interface has
         moved ``CHECK_TRAVEL`` since the last one, when phi near the interface
-        has drifted ``GRADIENT_TOLERANCE`` from a signed distance, or when
+        has drifted ``GRADIENT_TOLERANCE`` further from a signed distance than
+        right after the last one, or when
         the trapping locks change.  Reinitialisation nudges the zero level
         set next to grains by a few hundredths of a node spacing, which is
         not motion of the interface; so the first ``SETTLE_INTERVALS``
@@ -341,6 +342,7 @@ class PQSSolver:
         band = self._reinitialise()
         timing["reinit"] += time.perf_counter() - tick
         reinitialised = self._phi.ravel().copy()
+        baseline = gradient_deviation(reinitialised, band, strides, lower, upper, dx)
         previous, settle = None, SETTLE_INTERVALS
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
         saturation = self.water_saturation()
@@ -371,7 +373,7 @@ class PQSSolver:
                 converged = True
                 break
             settle -= 1
-            if not (relocked or drift > CHECK_TRAVEL or deviation > GRADIENT_TOLERANCE):
+            if not (relocked or drift > CHECK_TRAVEL or deviation > baseline + GRADIENT_TOLERANCE):
                 previous = current.copy()
                 continue
             if cycle_start is not None and not relocked:
@@ -386,6 +388,7 @@ class PQSSolver:
             lower, upper = self._lower.ravel(), self._upper.ravel()
             band = self._reinitialise()
             reinitialised = self._phi.ravel().copy()
+            baseline = gradient_deviation(reinitialised, band, strides, lower, upper, dx)
             previous, settle = None, SETTLE_INTERVALS
             timing["reinit"] += time.perf_counter() - tick
         if not converged:

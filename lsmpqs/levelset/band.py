@@ -96,7 +96,8 @@ def gradient_deviation(phi, nodes, strides, lower, upper, spacing):
     """Mean | |grad phi| - 1 | over free nodes within one spacing of the interface.
 
     Tells when phi has drifted far enough from a signed distance to need
-    reinitialisation.  Nodes held at a lock are skipped.
+    reinitialisation.  Nodes held at a lock, or next to one (where phi has a
+    kink that no reinitialisation removes), are skipped.
     """
     total = 0.0
     count = 0
@@ -106,10 +107,16 @@ def gradient_deviation(phi, nodes, strides, lower, upper, spacing):
         if abs(value) >= spacing or value <= lower[p] or value >= upper[p]:
             continue
         norm_sq = 0.0
+        kinked = False
         for k in range(strides.shape[0]):
             s = strides[k]
+            for q in (p + s, p - s):
+                if phi[q] <= lower[q] or phi[q] >= upper[q]:
+                    kinked = True
             slope = 0.5 * (phi[p + s] - phi[p - s])
             norm_sq += slope * slope
+        if kinked:
+            continue
         total += abs(np.sqrt(norm_sq) / spacing - 1.0)
         count += 1
     return total / count if count else 0.0
