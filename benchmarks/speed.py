@@ -4,10 +4,11 @@ For a 3D random pack of 100 spheres at 10 voxels per radius and a 2D pack of
 300 disks, drain through a few curvature steps and print, per step: time
 steps, wall time, its split into level-set time, reinitialisation and
 connectivity, and nanoseconds per node update (one node, one Runge-Kutta
-stage).  The two settings of ``morphological_start`` are run on the same
-packing in the same process, and their wall-time ratio is printed.
+stage).  With ``--compare`` the solver also runs without its morphological
+start on the same packing in the same process, and the wall-time ratio of
+the two is printed.
 
-    python3 benchmarks/speed.py [--quick]
+    python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D]
 """
 import argparse
 import time
@@ -20,6 +21,8 @@ from lsmpqs.packing import random_packing
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
 parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
+parser.add_argument("--compare", action="store_true", help="also run without the morphological start")
+parser.add_argument("--only", choices=("3D", "2D"), help="run one of the two packings")
 args = parser.parse_args()
 
 CASES = [
@@ -41,8 +44,10 @@ def run(packing, voxels, schedule, morphological_start):
 print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
       f"{'reinit':>7} {'connect':>7} {'ns/update':>9}  converged")
 for name, packing, voxels, schedule in CASES:
+    if args.only and not name.startswith(args.only):
+        continue
     totals = {}
-    for start in (True, False):
+    for start in (True, False) if args.compare else (True,):
         solver, records, total = run(packing, voxels, schedule, start)
         totals[start] = total
         for r in records:
@@ -51,5 +56,7 @@ for name, packing, voxels, schedule in CASES:
                   f"{r.time_steps:7d} {r.wall_seconds:7.2f} {r.levelset_seconds:8.2f} {r.reinit_seconds:7.2f} "
                   f"{r.connectivity_seconds:7.2f} {ns:9.1f}  {r.converged}", flush=True)
     print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
-          f"{totals[True]:.1f} s with the morphological start, {totals[False]:.1f} s marching: "
-          f"ratio {totals[False] / totals[True]:.2f}\n", flush=True)
+          f"{totals[True]:.1f} s", flush=True)
+    if args.compare:
+        print(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
+              f"ratio {totals[False] / totals[True]:.2f}", flush=True)

@@ -4,7 +4,7 @@ Gas enters from the left face, water leaves at the right; the curvature is
 raised step by step until the gas spans the sample.  Writes the run file and
 a figure of the capillary pressure curve with the gas at three stages.
 
-    python3 cases/demo_drainage.py --out runs/demo [--grains 80] [--voxels-per-radius 8]
+    python3 cases/demo_drainage.py --out runs/demo [--voxels-per-radius 6]
 """
 import argparse
 import os
@@ -13,25 +13,26 @@ import h5py
 import numpy as np
 
 from lsmpqs import plot
-from lsmpqs.packing import random_packing, write_text
+from lsmpqs.packing import cross_section, random_packing, write_text
 from lsmpqs.pqs import curvature_schedule
 from lsmpqs.run import drain
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/demo", help="folder for the run file and figure")
-parser.add_argument("--grains", type=int, default=80)
-parser.add_argument("--voxels-per-radius", type=float, default=8)
+parser.add_argument("--voxels-per-radius", type=float, default=5, help="grid nodes per smallest disk radius")
 parser.add_argument("--seed", type=int, default=3)
 args = parser.parse_args()
 os.makedirs(args.out, exist_ok=True)
 
-# A random close packing of disks with radii 0.8-1.2 (grain radius units)
-packing = random_packing(args.grains, 2, radius_range=(0.8, 1.2), seed=args.seed)
+# The disks a mid-plane cuts from a random close pack of 300 unit spheres (as the report's
+# 2D sections of a 3D pack); a jammed 2D disk packing would close every pore
+packing_3d = random_packing(300, 3, seed=args.seed)
+packing = cross_section(packing_3d, packing_3d.box[1, 2] / 2, min_radius=0.5)
 write_text(os.path.join(args.out, "packing.txt"), packing)
 
-# Drainage from C = 1 to 8 per unit length, in steps of 0.25
+# Drainage from C = 1 to 8 per unit length, in steps of 0.5
 run_path = os.path.join(args.out, "drainage.h5")
-schedule = curvature_schedule(1.0, 8.0, 0.25, +1)
+schedule = curvature_schedule(1.0, 8.0, 0.5, +1)
 solver, records = drain(packing, schedule, args.voxels_per_radius, out=run_path)
 
 # Figure: C-Sw curve, gas at the first step, half-way and at percolation

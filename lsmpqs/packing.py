@@ -197,3 +197,21 @@ def random_packing(n_grains, dim, radius_range=(1.0, 1.0), solid_fraction=None, 
         raise PackingError(f"could not remove the overlaps of {n_grains} grains at solid fraction "
                            f"{solid_fraction:g} in {max_sweeps} sweeps; lower the solid fraction")
     return Packing(centres, radii, [[0.0] * dim, [side] * dim])
+
+
+def cross_section(packing, height, min_radius=0.0):
+    """The disks a plane z = ``height`` cuts from a 3D packing (the report's 2D sections of a 3D pack).
+
+    Sections of touching spheres rarely touch, so unlike a dense 2D disk
+    packing the pore space stays open.  Disks smaller than ``min_radius`` are
+    dropped (they would only be resolved by a finer grid).
+    """
+    if packing.dim != 3:
+        raise PackingError("cross_section needs a 3D packing")
+    offset = packing.centres[:, 2] - height
+    keep = np.abs(offset) < packing.radii
+    radii = np.sqrt(packing.radii[keep] ** 2 - offset[keep] ** 2)
+    large = radii >= min_radius
+    if not large.any():
+        raise PackingError(f"the plane z = {height:g} cuts no grain of radius {min_radius:g} or more")
+    return Packing(packing.centres[keep][large, :2], radii[large], packing.box[:, :2])

@@ -333,8 +333,10 @@ class PQSSolver:
         driving = max(abs(curvature), 1.0 / self.packing.radii.max())
         threshold = s.speed_tolerance * driving * interval * dt / dx
         strides = self.layout.strides
-        if s.morphological_start and curvature > max(self.last_curvature, 0.0):
+        drainage_jumps = s.morphological_start and curvature > max(self.last_curvature, 0.0)
+        if drainage_jumps:
             self._invade_by_spheres(curvature)
+        invaded_at = self.water_saturation()
         self.last_curvature = curvature
         lower, upper = self._lower.ravel(), self._upper.ravel()
 
@@ -385,6 +387,10 @@ class PQSSolver:
                     converged = True
                     break
             cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
+            if drainage_jumps and drift > CHECK_TRAVEL and saturation < invaded_at - s.saturation_tolerance:
+                # the gas is sweeping into new pores: finish the jump at once
+                self._invade_by_spheres(curvature)
+                invaded_at = self.water_saturation()
             lower, upper = self._lower.ravel(), self._upper.ravel()
             band = self._reinitialise()
             reinitialised = self._phi.ravel().copy()

@@ -41,8 +41,9 @@ class SolverSettings:
         inlet stays gas.  Off: both are free to drain or vanish.
     morphological_start : bool
         Start each drainage step from the gas plus every ball of the meniscus
-        radius that can slide there from the gas (see ``lsmpqs.morphology``):
-        Haines jumps then take a few relaxation checks instead of a long
+        radius that can slide there from the gas (see ``lsmpqs.morphology``),
+        and repeat this whenever the interface is found sweeping through a
+        pore: Haines jumps then take a few relaxation checks instead of a long
         explicit march.  Off: the interface marches from where it rested.
     """
 
