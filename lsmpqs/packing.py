@@ -135,7 +135,7 @@ def write_text(path, packing):
         centres = np.column_stack([centres, np.zeros(packing.n_grains)])
     with open(path, "w") as f:
         f.write("#format x_y_z_r\n")
-        for c, r in zip(centres, packing.radii):
+        for c, r in zip(centres.tolist(), packing.radii.tolist()):  # Python floats: exact repr on any numpy
             f.write(f"{c[0]!r} {c[1]!r} {c[2]!r} {r!r}\n")
 
 
