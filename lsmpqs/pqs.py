@@ -365,7 +365,8 @@ class PQSSolver:
             tock = time.perf_counter()
             timing["levelset"] += tock - tick
             relocked = s.trapping and self._update_trapping()
-            change, saturation = abs(self.water_saturation() - saturation), self.water_saturation()
+            now = self.water_saturation()
+            change, saturation = abs(now - saturation), now
             tick = time.perf_counter()
             timing["connectivity"] += tick - tock
             LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| off by %.3g, "
