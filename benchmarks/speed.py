@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from lsmpqs import PQSSolver, SolverSettings
+from lsmpqs import Packing, PQSSolver, SolverSettings
 from lsmpqs.packing import random_packing
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -25,11 +25,16 @@ parser.add_argument("--compare", action="store_true", help="also run without the
 parser.add_argument("--only", choices=("3D", "2D"), help="run one of the two packings")
 args = parser.parse_args()
 
+def open_disk_packing():
+    """300 disks of a jammed 2D packing shrunk by 15 %: touching disks would close every 2D pore."""
+    jammed = random_packing(300, 2, radius_range=(0.8, 1.2), seed=1)
+    return Packing(jammed.centres, 0.85 * jammed.radii, jammed.box)
+
+
 CASES = [
     # name, packing, voxels per radius, curvatures (1/radius)
     ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
-    ("2D, 300 disks", random_packing(300, 2, radius_range=(0.8, 1.2), seed=1), 4 if args.quick else 8,
-     [1.5, 2.0, 2.5, 3.0]),
+    ("2D, 300 disks", open_disk_packing(), 4 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
 ]
 
 
