@@ -302,6 +302,18 @@ class PQSSolver:
         phi[...] = np.maximum(np.minimum(phi, np.maximum(balls, -self._outer)), self.layout.interior(self._lower))
         self._fill_ghosts(self._phi)
 
+    def _restart_cycle(self):
+        """Reinitialise and rebuild the band; the references a check cycle measures against.
+
+        Returns the band, the reinitialised field (flat copy), its gradient
+        error, and flat views of the current locks.
+        """
+        band = self._reinitialise()
+        lower, upper = self._lower.ravel(), self._upper.ravel()
+        reinitialised = self._phi.ravel().copy()
+        baseline = gradient_deviation(reinitialised, band, self.layout.strides, lower, upper, self.grid.spacing)
+        return band, reinitialised, baseline, lower, upper
+
     def equilibrate(self, curvature):
         """Evolve the interface to rest at ``curvature``; returns a StepRecord.
 
@@ -338,13 +350,9 @@ class PQSSolver:
             self._invade_by_spheres(curvature)
         invaded_at = self.water_saturation()
         self.last_curvature = curvature
-        lower, upper = self._lower.ravel(), self._upper.ravel()
-
         tick = time.perf_counter()
-        band = self._reinitialise()
+        band, reinitialised, baseline, lower, upper = self._restart_cycle()
         timing["reinit"] += time.perf_counter() - tick
-        reinitialised = self._phi.ravel().copy()
-        baseline = gradient_deviation(reinitialised, band, strides, lower, upper, dx)
         previous, settle = None, SETTLE_INTERVALS
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
         saturation = self.water_saturation()
@@ -392,10 +400,7 @@ class PQSSolver:
                 # the gas is sweeping into new pores: finish the jump at once
                 self._invade_by_spheres(curvature)
                 invaded_at = self.water_saturation()
-            lower, upper = self._lower.ravel(), self._upper.ravel()
-            band = self._reinitialise()
-            reinitialised = self._phi.ravel().copy()
-            baseline = gradient_deviation(reinitialised, band, strides, lower, upper, dx)
+            band, reinitialised, baseline, lower, upper = self._restart_cycle()
             previous, settle = None, SETTLE_INTERVALS
             timing["reinit"] += time.perf_counter() - tick
         if not converged:
