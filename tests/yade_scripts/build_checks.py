@@ -1,0 +1,181 @@
+"""YADE-side checks for tests/test_yade_build.py, one per process.
+
+Run as ``/usr/bin/python3 build_checks.py CHECK [WORKDIR]`` with the repository
+on PYTHONPATH; prints one line ``RESULT <json>`` for the test to assert on.
+"""
+import json
+import math
+import sys
+
+import numpy as np
+
+from lsmpqs.packing import Packing
+from lsmpqs.scene import Scene
+from yade_bridge import build as B
+from yade_bridge import prepare as P
+
+W, O = B.W, B.O
+MATERIAL = dict(gamma=0.05, young=1e8, density=2650.0)
+
+
+def small_packing():
+    """A 4 x 3 block of touching disks (overlap 1 % of the smaller radius), radii in [1, 2] micrometres."""
+    rng = np.random.default_rng(4)
+    radii = rng.uniform(1e-6, 2e-6, 12)
+    centres, x, y = [], 0.0, 0.0
+    for row in range(3):
+        x = 0.0
+        for col in range(4):
+            k = 4 * row + col
+            if col:
+                x += 0.99 * (radii[k - 1] + radii[k])
+            centres.append((x, y))
+        y += 2 * 0.99 * 2e-6
+    centres = np.array(centres) + 2e-6
+    return Packing(centres, radii, ((0, 0), centres.max(axis=0) + 2e-6))
+
+
+def describe(built):
+    newton = B.find_engine(W.NewtonIntegrator)
+    return {
+        "names": B.engine_names(),
+        "materials": sorted({type(m).__name__ for m in O.materials}),
+        "n_materials": len(O.materials),
+        "gravity": list(newton.gravity) if newton else None,
+        "n_bodies": len(O.bodies), "grain_ids": [built.grain_ids[0], built.grain_ids[-1]],
+        "blocked": sorted({O.bodies[i].state.blockedDOFs for i in built.grain_ids}),
+        "depth": built.depth, "r_max": max(O.bodies[i].shape.radius for i in built.grain_ids),
+        "z_walls": [O.bodies[4].state.pos[2], O.bodies[5].state.pos[2]],
+        "dt": O.dt, "iter": O.iter,
+        "layer_depth_from_tags": B.layer().depth,
+    }
+
+
+def check_fixed(workdir):
+    built = B.build_layer(small_packing(), Scene("fixed", 2))
+    out = describe(built)
+    out["mobility"] = B.layer().scene.mobility
+    return out
+
+
+def check_kinematic(workdir):
+    return describe(B.build_layer(small_packing(), Scene("kinematic", 2, k0=2.0)))
+
+
+def check_frictional(workdir):
+    built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0))
+    out = describe(built)
+    out["pwave_dt"] = W.Omega().dt / (0.5 * B.utils.PWaveTimeStep())
+    out["grain_friction"] = math.degrees(O.bodies[built.grain_ids[0]].material.frictionAngle)
+    out["wall_friction"] = O.bodies[0].material.frictionAngle
+    O.run(20, True)
+    out["phys"] = sorted({type(i.phys).__name__ for i in O.interactions if i.isReal})
+    return out
+
+
+def check_gravity(workdir):
+    return describe(B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL, gravity=True,
+                                                         gravity_vector=(0.0, -9.81))))
+
+
+def check_cohesion(workdir):
+    packing = small_packing()
+    scene = Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0, cohesion=True, c0=1e5)
+    built = B.build_layer(packing, scene)
+    out = describe(built)
+    expected = scene.cohesion_of(packing.radii)
+    got = [O.bodies[i].material.normalCohesion for i in built.grain_ids]
+    shear = [O.bodies[i].material.shearCohesion for i in built.grain_ids]
+    out["cohesion_error"] = float(np.max(np.abs(np.array(got) / expected - 1)))
+    out["shear_cohesion_error"] = float(np.max(np.abs(np.array(shear) / expected - 1)))
+    out["bonds"] = B.bond_contacts()
+    # YADE's pair rule: bond strength min(C1, C2) min(R1, R2)^2, normal and shear
+    errors, wall_bonds = [], 0
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        if i.id1 < B.FIRST_GRAIN_ID or i.id2 < B.FIRST_GRAIN_ID:
+            wall_bonds += isinstance(i.phys, W.CohFrictPhys)
+            continue
+        b1, b2 = O.bodies[i.id1], O.bodies[i.id2]
+        rule = (min(b1.material.normalCohesion, b2.material.normalCohesion)
+                * min(b1.shape.radius, b2.shape.radius) ** 2)
+        errors.append(max(abs(i.phys.normalAdhesion / rule - 1), abs(i.phys.shearAdhesion / rule - 1)))
+    out["pair_rule_error"] = max(errors)
+    out["wall_bonds"] = wall_bonds
+    out["set_cohesion_now_after"] = [f.setCohesionNow for f in B.find_engine(W.InteractionLoop).physDispatcher.functors
+                                     if isinstance(f, W.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys)]
+    return out
+
+
+def check_no_cohesion_bond(workdir):
+    B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
+    try:
+        B.bond_contacts()
+    except Exception as e:  # noqa: BLE001
+        return {"error": f"{type(e).__name__}: {e}"}
+    return {"error": None}
+
+
+SMOKE = P.Preparation(n_grains=60, gravity_scale=1e4, seed=1)
+
+
+def check_prepare(workdir, cohesion=False):
+    scene = Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0, cohesion=cohesion,
+                  c0=1e5 if cohesion else None)
+    import time
+    started = time.perf_counter()
+    sample = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
+    made = time.perf_counter() - started
+    out = {"sigma_v": sample.sigma_v, "sigma_h": sample.sigma_h, "k0": sample.lateral_ratio, "steps": sample.steps,
+           "seconds": made, "bonds": sample.bonds, "from_cache": sample.from_cache, "depth": sample.depth,
+           "n_grains": sample.packing.n_grains, "r_range": [sample.packing.radii.min(), sample.packing.radii.max()],
+           "names": B.engine_names()}
+    # the triaxial controller's own stress measure agrees with wall_stresses (same depth)
+    triax = B.find_engine(W.TriaxialStressController)
+    out["triax_top"] = -triax.stress(B.WALL_IDS["ymax"])[1]
+    out["triax_left"] = -triax.stress(B.WALL_IDS["xmin"])[0]
+    out["ours"] = P.wall_stresses()
+    centres = sample.packing.centres.copy()
+    started = time.perf_counter()
+    again = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
+    out["reload_seconds"] = time.perf_counter() - started
+    out["reloaded_from_cache"] = again.from_cache
+    out["reload_same_centres"] = bool(np.array_equal(again.packing.centres, centres))
+    out["reload_stresses"] = [again.sigma_v, again.sigma_h]
+    out["reload_names"] = B.engine_names()
+    O.run(200, True)
+    out["after_reload_step"] = P.wall_stresses()
+    return out
+
+
+def check_prepare_cohesive(workdir):
+    return check_prepare(workdir, cohesion=True)
+
+
+def check_blowup(workdir):
+    built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
+    messages = {"sound": None}
+    try:
+        P.check_blowup()
+    except P.DEMBlowUp as e:
+        messages["sound"] = str(e)
+    grain = O.bodies[built.grain_ids[3]]
+    for name, action in (("nan", lambda: setattr(grain.state, "pos", (math.nan, 0, 0))),
+                         ("outside", lambda: setattr(grain.state, "pos", (-1e-5, 3e-6, 0))),
+                         ("runaway", lambda: setattr(grain.state, "vel", (1e3, 0, 0)))):
+        saved_pos, saved_vel = grain.state.pos, grain.state.vel
+        action()
+        try:
+            P.check_blowup()
+            messages[name] = None
+        except P.DEMBlowUp as e:
+            messages[name] = str(e)
+        grain.state.pos, grain.state.vel = saved_pos, saved_vel
+    return messages
+
+
+if __name__ == "__main__":
+    check = globals()[f"check_{sys.argv[1]}"]
+    result = check(sys.argv[2] if len(sys.argv) > 2 else None)
+    print("RESULT " + json.dumps(result), flush=True)

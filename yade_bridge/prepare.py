@@ -1,0 +1,369 @@
+"""Sample preparation: a loose cloud of grains, settled by gravity, compacted to a target stress.
+
+The protocol of the report's dynamic model (PHYSICS.md, "Dynamic coupled
+model"), for a 2D sample built by :mod:`yade_bridge.build`:
+
+1. cloud: ``n_grains`` disks, radii uniform in [r_min, 2 r_min]
+   (``SpherePack.makeCloud``, rMean 1.5 r_min, rRelFuzz 1/3, z = 0) in a
+   box of fixed walls, wide enough that the compacted sample is about
+   ``aspect`` times as high as wide;
+2. settle under gravity along -y.  Real gravity is negligible at this scale
+   (rho g H is about 1 Pa) and takes millions of steps, so gravity is scaled
+   by ``gravity_scale`` for this stage only (logged); settled means the
+   unbalanced force is below ``settle_tolerance`` and the fastest grain would
+   take more than 1e5 steps to move its own radius;
+3. compact, drained (no pore pressure: the DEM stress is the effective
+   stress) and oedometric: lateral walls fixed, the top wall servo-controlled
+   by ``TriaxialStressController(stressMask=2, goal2=-sigma_v)``, under the
+   scene's own gravity (zero when the scene has none).  The lateral stress is
+   whatever the packing gives (K0 = sigma_h / sigma_v, reported);
+4. bond: if the scene has cohesion, every grain-grain contact is bonded
+   (``build.bond_contacts``), then the sample is brought back to equilibrium.
+
+The servo stays in O.engines (label 'triax', holding sigma_v) in the saved
+sample; remove it for a fixed top wall.  The sample is saved with ``O.save``
+in ``cache_dir`` under a name that hashes every input of the protocol (the
+Preparation, the scene's mechanical parameters, yade's version), and loaded
+from there next time.
+
+Stresses are compression-positive, in Pa: wall force / (wall length * depth),
+depth the layer thickness of :mod:`yade_bridge.build`.
+"""
+from dataclasses import asdict, dataclass, field
+import hashlib
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+from . import build as _build
+from .build import O, W, WALL_IDS, layer, utils, yade
+from lsmpqs.packing import Packing
+from lsmpqs.scene import SceneError
+
+FORMAT = 1  # bump when the protocol changes, so old cache files are not reused
+STANDARD_GRAVITY = 9.81
+DENSE_FRACTION = 0.82  # area fraction of a compacted 2D disk packing, for sizing the box
+SAMPLE_TAG = "lsmpqs_sample"
+SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many steps to move its radius
+# scene fields that change the prepared sample (the rest only matter once gas flows)
+_MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
+               "cohesion_radius", "young", "poisson", "density", "gravity_vector")
+
+
+class DEMBlowUp(RuntimeError):
+    """The DEM state is not physical: NaN positions, grains out of the box, runaway speeds."""
+
+
+class PreparationError(RuntimeError):
+    """Preparation could not reach its targets."""
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """Parameters of the preparation protocol (module docstring).
+
+    Parameters
+    ----------
+    n_grains : int
+    r_min : float
+        Smallest radius, m; radii are uniform in [r_min, 2 r_min].
+    seed : int
+        makeCloud's seed (non-negative: the sample is reproducible).
+    sigma_v : float
+        Target vertical effective stress, Pa (compression positive).
+    aspect : float
+        Height / width of the compacted sample, roughly.
+    cloud_fraction : float
+        Area fraction of the loose cloud (makeCloud fails above about 0.5).
+    gravity_scale : float
+        Gravity while settling, in units of 9.81 m/s^2.
+    damping : float
+        NewtonIntegrator damping.
+    settle_tolerance : float
+        Settled: unbalanced force below this, and the fastest grain would take
+        over 1e5 steps to move by its radius.  A settling pile keeps creeping
+        by small slips, so this is looser than the compaction's.
+    equilibrium_tolerance, stress_tolerance : float
+        Compacted: unbalanced force below ``equilibrium_tolerance`` and sigma_v
+        within ``stress_tolerance`` (relative) of its target.
+    max_steps : int
+        Steps allowed per stage before PreparationError.
+    """
+
+    n_grains: int = 300
+    r_min: float = 1e-6
+    seed: int = 1
+    sigma_v: float = 1e4
+    aspect: float = 1.0
+    cloud_fraction: float = 0.4
+    gravity_scale: float = 1000.0
+    damping: float = 0.2
+    settle_tolerance: float = 0.05
+    equilibrium_tolerance: float = 0.01
+    stress_tolerance: float = 0.01
+    max_steps: int = 2_000_000
+
+    def __post_init__(self):
+        if self.n_grains < 2:
+            raise ValueError(f"n_grains must be at least 2, got {self.n_grains}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be non-negative (makeCloud draws a random seed for negative ones, "
+                             f"and the cache key would not name the sample), got {self.seed}")
+        for name in ("r_min", "sigma_v", "aspect", "gravity_scale", "settle_tolerance", "equilibrium_tolerance",
+                     "stress_tolerance"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if not 0 < self.cloud_fraction < 0.6:
+            raise ValueError(f"cloud_fraction must lie in (0, 0.6), got {self.cloud_fraction}")
+
+
+@dataclass
+class Sample:
+    """A prepared sample, loaded in O.
+
+    ``packing`` is the 2D packing (m) with the box on the walls; ``sigma_v``,
+    ``sigma_h`` (Pa) and ``lateral_ratio`` (K0 = sigma_h / sigma_v) are
+    measured at the end of preparation; ``bonds`` the number of cohesive
+    bonds; ``depth`` the layer thickness (m); ``path`` the cache file;
+    ``steps`` and ``seconds`` per stage of the preparation that made it
+    (``from_cache`` says whether this call only loaded it).
+    """
+
+    packing: Packing
+    sigma_v: float
+    sigma_h: float
+    lateral_ratio: float
+    depth: float
+    bonds: int
+    path: str
+    from_cache: bool
+    steps: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+
+
+def cache_key(scene, preparation):
+    """Hash of everything that determines the prepared sample."""
+    attrs = scene.to_attrs()
+    inputs = {"format": FORMAT, "yade": yade.config.version,
+              "preparation": asdict(preparation),
+              "scene": {name: attrs.get(name) for name in _MECHANICAL}}
+    return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
+    """The prepared sample for ``scene``: loaded from ``cache_dir`` or made and saved there.
+
+    Parameters
+    ----------
+    scene : lsmpqs.scene.Scene
+        Mobility 'dem' (a fixed-grain baseline runs on the packing of the
+        sample its DEM scene prepared).
+    preparation : Preparation
+    cache_dir : str or None
+        Where samples are kept; None: neither read nor write a cache.
+    log : callable or None
+        Called with one line per stage.
+
+    Returns
+    -------
+    Sample
+    """
+    if scene.mobility != "dem":
+        raise SceneError(f"prepare_sample needs a scene with mobility 'dem', got {scene.mobility!r}: prepare the "
+                         "sample with the DEM scene, then run the fixed or kinematic scene on its packing")
+    log = log or (lambda line: None)
+    path = None
+    if cache_dir is not None:
+        os.makedirs(cache_dir, exist_ok=True)
+        path = os.path.join(os.path.abspath(cache_dir), f"sample-{cache_key(scene, preparation)}.yade.gz")
+        if os.path.exists(path):
+            O.load(path)
+            # the cached sample may have been made by a scene with other non-mechanical settings
+            info = json.loads(O.tags[_build.TAG])
+            info["scene"] = scene.to_attrs()
+            O.tags[_build.TAG] = json.dumps(info)
+            made = json.loads(O.tags[SAMPLE_TAG])
+            log(f"prepare: loaded {path}")
+            return Sample(current_packing(), made["sigma_v"], made["sigma_h"], made["lateral_ratio"], layer().depth,
+                          made["bonds"], path, True, made["steps"], made["seconds"])
+    sample = _make(scene, preparation, log)
+    if path is not None:
+        made = {k: getattr(sample, k) for k in ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")}
+        made["preparation"] = asdict(preparation)
+        O.tags[SAMPLE_TAG] = json.dumps(made)
+        partial = f"{path[:-len('.yade.gz')]}.partial{os.getpid()}.yade.gz"  # O.save picks the format by suffix
+        O.save(partial)
+        os.replace(partial, path)
+        log(f"prepare: saved {path}")
+    sample.path = path
+    return sample
+
+
+def _make(scene, p, log):
+    steps, seconds = {}, {}
+    r_max = 2 * p.r_min
+    mean_area = math.pi * 7.0 / 3.0 * p.r_min ** 2  # pi E[r^2], r uniform in [r_min, 2 r_min]
+    width = math.sqrt(p.n_grains * mean_area / (DENSE_FRACTION * p.aspect))
+    height = p.n_grains * mean_area / (p.cloud_fraction * width)
+
+    # 1. loose cloud, r_max clear of the walls
+    started = time.perf_counter()
+    from yade import pack
+    cloud = pack.SpherePack()
+    placed = cloud.makeCloud((r_max, r_max, 0), (width - r_max, height - r_max, 0), rMean=1.5 * p.r_min,
+                             rRelFuzz=1.0 / 3.0, num=p.n_grains, seed=p.seed)
+    if placed != p.n_grains:
+        raise PreparationError(f"makeCloud placed {placed} of {p.n_grains} grains: lower cloud_fraction "
+                               f"({p.cloud_fraction})")
+    centres = np.array([c for c, r in cloud])[:, :2]
+    radii = np.array([r for c, r in cloud])
+    built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping)
+    newton = _build.find_engine(W.NewtonIntegrator)
+    log(f"prepare: {p.n_grains} grains, r in [{radii.min():.3g}, {radii.max():.3g}] m, box {width:.3g} x "
+        f"{height:.3g} m, depth {built.depth:.3g} m, dt {O.dt:.3g} s")
+
+    # 2. settle under scaled gravity
+    settle_gravity = p.gravity_scale * STANDARD_GRAVITY
+    newton.gravity = (0, -settle_gravity, 0)
+    log(f"prepare: settling under gravity x {p.gravity_scale:g} ({settle_gravity:.4g} m/s^2)")
+    speed_limit = p.r_min / (SETTLE_STEPS_PER_RADIUS * O.dt)
+
+    def settled():
+        return (_unbalanced() < p.settle_tolerance
+                and _max_speed(built.grain_ids) < speed_limit)
+
+    steps["settle"] = _run_until(settled, p.max_steps, "settling", built)
+    seconds["settle"] = time.perf_counter() - started
+    weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
+    log(f"prepare: settled in {steps['settle']} steps ({seconds['settle']:.1f} s), unbalanced force "
+        f"{_unbalanced():.2g}; weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of "
+        f"sigma_v)")
+
+    # 3. oedometric compaction under the scene's gravity
+    started = time.perf_counter()
+    newton.gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
+    top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in built.grain_ids)
+    O.bodies[WALL_IDS["ymax"]].state.pos = (O.bodies[WALL_IDS["ymax"]].state.pos[0], top,
+                                            O.bodies[WALL_IDS["ymax"]].state.pos[2])
+    triax = W.TriaxialStressController(internalCompaction=False, thickness=0, stressMask=2, goal1=0,
+                                       goal2=-p.sigma_v, goal3=0, max_vel=0.05, wall_bottom_activated=False,
+                                       wall_left_activated=False, label="triax")
+    O.engines = O.engines[:-1] + [triax] + O.engines[-1:]
+
+    def compacted():
+        s = wall_stresses()
+        return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
+                and _unbalanced() < p.equilibrium_tolerance)
+
+    steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built)
+    seconds["compact"] = time.perf_counter() - started
+    s = wall_stresses()
+    log(f"prepare: compacted in {steps['compact']} steps ({seconds['compact']:.1f} s): sigma_v "
+        f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa, K0 {s['sigma_h'] / s['sigma_v']:.3f}")
+
+    # 4. bonds
+    bonds = 0
+    if scene.cohesion:
+        started = time.perf_counter()
+        bonds = _build.bond_contacts()
+        steps["bond"] = 2 + _run_until(compacted, p.max_steps, "equilibrium after bonding", built)
+        seconds["bond"] = time.perf_counter() - started
+        s = wall_stresses()
+        log(f"prepare: {bonds} bonds; back to equilibrium in {steps['bond']} steps: sigma_v "
+            f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa")
+    return Sample(current_packing(), s["sigma_v"], s["sigma_h"], s["sigma_h"] / s["sigma_v"], built.depth,
+                  bonds, None, False, steps, seconds)
+
+
+def _run_until(done, max_steps, stage, built, chunk=1000):
+    """Step in chunks until done(); checks for blow-up after each chunk; returns the steps taken."""
+    taken = 0
+    while taken < max_steps:
+        O.run(chunk, True)
+        taken += chunk
+        check_blowup(built)
+        if done():
+            return taken
+    raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {_unbalanced():.3g}, "
+                           f"stresses {wall_stresses()})")
+
+
+def _unbalanced():
+    u = utils.unbalancedForce()
+    return u if u == u else math.inf  # NaN before the first contact
+
+
+def _max_speed(ids):
+    return max(O.bodies[i].state.vel.norm() for i in ids)
+
+
+def positions(grain_ids=None):
+    """Grain centres as an (N, 2) array (m), in packing order."""
+    ids = layer().grain_ids if grain_ids is None else grain_ids
+    return np.array([O.bodies[i].state.pos for i in ids])[:, :2]
+
+
+def box():
+    """The box on the wall faces, ((x0, y0), (x1, y1)) (m)."""
+    x0 = O.bodies[WALL_IDS["xmin"]].state.pos[0]
+    x1 = O.bodies[WALL_IDS["xmax"]].state.pos[0]
+    y0 = O.bodies[WALL_IDS["ymin"]].state.pos[1]
+    y1 = O.bodies[WALL_IDS["ymax"]].state.pos[1]
+    return np.array([[x0, y0], [x1, y1]])
+
+
+def current_packing():
+    """The grains as an lsmpqs Packing: centres, radii, box on the walls."""
+    ids = layer().grain_ids
+    return Packing(positions(ids), [O.bodies[i].shape.radius for i in ids], box())
+
+
+def wall_stresses(depth=None):
+    """Compression-positive wall stresses (Pa) from the forces of the last step.
+
+    Keys 'xmin', 'xmax', 'ymin', 'ymax', and 'sigma_v' (mean of ymin, ymax),
+    'sigma_h' (mean of xmin, xmax).  Stress = normal force / (length * depth).
+    Meaningless right after O.load (forces are not saved): step first.
+    """
+    depth = layer().depth if depth is None else depth
+    (x0, y0), (x1, y1) = box()
+    out = {}
+    for name, axis, length in (("xmin", 0, y1 - y0), ("xmax", 0, y1 - y0), ("ymin", 1, x1 - x0),
+                               ("ymax", 1, x1 - x0)):
+        out[name] = abs(O.forces.f(WALL_IDS[name])[axis]) / (length * depth)
+    out["sigma_v"] = (out["ymin"] + out["ymax"]) / 2
+    out["sigma_h"] = (out["xmin"] + out["xmax"]) / 2
+    return out
+
+
+def check_blowup(built=None, max_step_fraction=0.1):
+    """Raise DEMBlowUp if a grain has a NaN position, left the box, or runs away.
+
+    Runaway: a grain moving more than ``max_step_fraction`` of the smallest
+    radius in one time step.  Returns None when the state is sound.
+    """
+    built = built or layer()
+    ids = built.grain_ids
+    pos = np.array([O.bodies[i].state.pos for i in ids])
+    vel = np.array([O.bodies[i].state.vel for i in ids])
+    bad = ~np.isfinite(pos).all(axis=1) | ~np.isfinite(vel).all(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) has position "
+                        f"{pos[k].tolist()}, velocity {vel[k].tolist()}")
+    lo, hi = box()
+    outside = ((pos[:, :2] < lo) | (pos[:, :2] > hi)).any(axis=1)
+    if outside.any():
+        k = int(np.argmax(outside))
+        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) at {pos[k, :2].tolist()} "
+                        f"is outside the walls {lo.tolist()} to {hi.tolist()}")
+    r_min = min(O.bodies[i].shape.radius for i in ids)
+    speed = np.linalg.norm(vel, axis=1)
+    k = int(np.argmax(speed))
+    if speed[k] * O.dt > max_step_fraction * r_min:
+        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) moves {speed[k]:.3g} m/s, "
+                        f"{speed[k] * O.dt / r_min:.3g} of the smallest radius per time step "
+                        f"(limit {max_step_fraction})")
