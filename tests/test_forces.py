@@ -1,0 +1,416 @@
+"""Fluid forces on grains (lsmpqs.forces): closed forms, force balance, what is not simulated, inputs, kernels.
+
+Sources of the checks:
+- closed forms for a gas cap of half-angle alpha on a disk / sphere (PHYSICS.md,
+  "Fluid forces on a grain"), with the cap cut by a plane;
+- balance: an interface of uniform curvature C = Pc / gamma meeting the grains
+  at the contact angle, touching no domain boundary, is in equilibrium with the
+  grains alone (PHYSICS.md), so the forces on the grains sum to zero; for a
+  spherical bubble cut by grains each grain's force is zero on its own;
+- the DESIGN.md promise that a scene computes only the effects it asks for.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from scipy.optimize import brentq
+
+from lsmpqs import Grid, Packing, PQSSolver
+from lsmpqs import forces
+from lsmpqs.forces import GrainForces, grain_forces
+from lsmpqs.geometry import mask_level_set
+
+CAP_TOLERANCE = 0.01        # the issue: closed forms within 1 %
+ALPHAS = (30.0, 60.0, 90.0, 120.0)
+THETAS = (0.0, 30.0, 60.0)
+CAP_SPACING = {2: 1.0 / 20, 3: 1.0 / 12}   # grid spacing for a unit grain: 20 nodes per radius in 2D, 12 in 3D
+
+
+def node_coordinates(grid):
+    return np.stack(np.meshgrid(*[grid.axis_coordinates(k) for k in range(grid.dim)], indexing="ij"), axis=-1)
+
+
+def masked(packing, grid, gas_level_set):
+    """phi = max(phi, psi) as the solver keeps it."""
+    return np.maximum(gas_level_set, mask_level_set(packing, grid, reach=1.0))
+
+
+def unit_vector(dim, seed):
+    v = np.random.default_rng(seed).normal(size=dim)
+    return v / np.linalg.norm(v)
+
+
+def cap_scene(dim, alpha, spacing, centre=None, e=None):
+    """A unit grain off the grid nodes; gas beyond the plane cutting its surface at half-angle alpha around e."""
+    centre = np.array([0.0137, -0.0211, 0.0071][:dim]) if centre is None else np.asarray(centre)
+    e = unit_vector(dim, 0) if e is None else np.asarray(e)
+    box = np.array([[-1.3] * dim, [1.3] * dim])
+    packing = Packing([centre], [1.0], box)
+    grid = Grid.for_box(box, spacing)
+    plane = math.cos(alpha) - (node_coordinates(grid) - centre) @ e
+    return masked(packing, grid, plane), grid, packing, e
+
+
+def closed_form(dim, alpha, theta, pc, gamma, radius=1.0):
+    """Pressure and tension along e, and the sizes of the cos and sin parts of the tension (PHYSICS.md)."""
+    if dim == 2:
+        pressure = -2.0 * pc * radius * math.sin(alpha)
+        cos_part = 2.0 * gamma * math.cos(theta) * math.sin(alpha)
+        sin_part = 2.0 * gamma * math.sin(theta) * math.cos(alpha)
+        fraction = alpha / math.pi
+    else:
+        pressure = -math.pi * pc * radius ** 2 * math.sin(alpha) ** 2
+        cos_part = 2.0 * math.pi * gamma * radius * math.sin(alpha) ** 2 * math.cos(theta)
+        sin_part = 2.0 * math.pi * gamma * radius * math.sin(alpha) * math.cos(alpha) * math.sin(theta)
+        fraction = 0.5 * (1.0 - math.cos(alpha))
+    return pressure, sin_part - cos_part, abs(cos_part) + abs(sin_part), fraction
+
+
+# --- 1. closed forms -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_gas_cap_matches_the_closed_forms(dim):
+    pc, gamma = 3.0, 0.7
+    worst = 0.0
+    for alpha_deg in ALPHAS:
+        alpha = math.radians(alpha_deg)
+        phi, grid, packing, e = cap_scene(dim, alpha, CAP_SPACING[dim])
+        for theta_deg in THETAS:
+            theta = math.radians(theta_deg)
+            f = grain_forces(phi, grid, packing, pc, gamma, theta)
+            pressure, tension, tension_scale, fraction = closed_form(dim, alpha, theta, pc, gamma)
+            pressure_error = np.linalg.norm(f.pressure[0] - pressure * e) / abs(pressure)
+            # the tension vanishes where theta = alpha: measure it against the size of its two parts
+            tension_error = np.linalg.norm(f.tension[0] - tension * e) / tension_scale
+            print(f"{dim}D alpha {alpha_deg:5.1f} theta {theta_deg:4.1f}: pressure {100 * pressure_error:.3f} %, "
+                  f"tension {100 * tension_error:.3f} %, r {f.gas_fraction[0]:.4f} vs {fraction:.4f}")
+            assert pressure_error < CAP_TOLERANCE
+            assert tension_error < CAP_TOLERANCE
+            assert abs(f.gas_fraction[0] - fraction) < CAP_TOLERANCE * fraction
+            assert np.allclose(f.gas_direction[0], -e, atol=CAP_TOLERANCE)
+            assert np.allclose(f.total, f.pressure + f.tension)
+            worst = max(worst, pressure_error, tension_error)
+    print(f"{dim}D worst closed-form error {100 * worst:.3f} %")
+
+
+def test_cap_forces_vary_smoothly_as_the_grain_moves_across_a_cell():
+    # voxel counting would jump by a node's worth of surface (~5 % of the cap force here) as the
+    # grain moves; the surface quadrature with a smoothed indicator must not
+    alpha, theta, pc, gamma = math.radians(50.0), math.radians(40.0), 2.0, 1.0
+    pressure, tension, scale, _ = closed_form(2, alpha, theta, pc, gamma)
+    errors = []
+    for shift in np.linspace(0.0, 1.0, 11):
+        centre = np.array([0.3, 0.7]) * shift * CAP_SPACING[2]
+        phi, grid, packing, e = cap_scene(2, alpha, CAP_SPACING[2], centre=centre, e=[0.6, 0.8])
+        f = grain_forces(phi, grid, packing, pc, gamma, theta)
+        errors.append(np.linalg.norm(f.total[0] - (pressure + tension) * e) / (abs(pressure) + scale))
+    print("relative error over one cell of motion:", np.round(errors, 5))
+    assert max(errors) < 0.002   # a fifth of the closed-form tolerance, at every offset
+
+
+# --- 2. force balance --------------------------------------------------------------------------
+
+def bubble_scene(dim, theta, spacing, rho=1.0):
+    """A gas ball of radius rho cut by grains placed so that it meets each at contact angle theta.
+
+    A grain of radius R at distance sqrt(R^2 + rho^2 + 2 R rho cos(theta)) from the ball's centre
+    meets its surface at theta through water (the construction of tests/msp.py).  Pc = gamma (d - 1) / rho.
+    """
+    centre = np.array([0.031, -0.017, 0.011][:dim])
+    if dim == 2:
+        radii = np.array([0.6, 0.9, 0.75, 1.1])
+        angles = np.radians([15.0, 100.0, 200.0, 290.0])
+        directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    else:
+        radii = np.array([0.6, 0.9, 0.75, 1.1, 0.8])
+        directions = np.array([[1, 0.2, 0.1], [-0.3, 1, 0.2], [-0.8, -0.5, 0.3], [0.2, -0.6, -1], [0.1, 0.3, 1]])
+        directions = directions / np.linalg.norm(directions, axis=1)[:, None]
+    distance = np.sqrt(radii ** 2 + rho ** 2 + 2.0 * radii * rho * math.cos(theta))
+    packing = Packing(centre + distance[:, None] * directions, radii, [[-3.2] * dim, [3.2] * dim])
+    grid = Grid.for_box(packing.box, spacing)
+    ball = np.linalg.norm(node_coordinates(grid) - centre, axis=-1) - rho
+    return masked(packing, grid, ball), grid, packing, (dim - 1) / rho
+
+
+@pytest.mark.parametrize("dim, spacings", [(2, (0.05, 0.025)), (3, (0.1, 0.05))])
+def test_grains_cutting_a_spherical_bubble_feel_no_net_force(dim, spacings):
+    # Each grain's pressure force is balanced by the tension at its own contact line
+    # (F = [-2 Pc R sin(alpha) + 2 gamma sin(theta - alpha)] e = 0 in 2D with R sin(alpha) =
+    # rho sin(theta - alpha)), so |F_i| / |pressure_i| measures the integration error; it must
+    # fall with the grid spacing.
+    theta = math.radians(45.0)
+    residuals = []
+    for spacing in spacings:
+        phi, grid, packing, pc = bubble_scene(dim, theta, spacing)
+        f = grain_forces(phi, grid, packing, pc, 1.0, theta)
+        residual = np.linalg.norm(f.total, axis=1) / np.linalg.norm(f.pressure, axis=1)
+        total = np.linalg.norm(f.total.sum(axis=0)) / np.linalg.norm(f.pressure, axis=1).max()
+        print(f"{dim}D spacing {spacing}: |F_i| / |pressure_i| = {np.round(residual, 4)}, |sum F| / max = {total:.4f}")
+        assert (f.gas_fraction > 0.02).all()
+        residuals.append(residual.max())
+    # measured: 2D 3.8 % -> 0.9 %, 3D 4.8 % -> 1.4 % (second order in 2D)
+    assert residuals[1] < 0.5 * residuals[0]
+    assert residuals[1] < 0.02
+
+
+def pore_ring(gaps=(0.4, 0.5, 0.45, 0.6, 0.5)):
+    """Five disks around a pore (radii 0.8-1.1, gaps 0.4-0.6) and a wall of disks sealing the inlet face x-.
+
+    The centres lie at one distance D from the pore centre, chosen so that
+    consecutive disks leave the given gaps.  Throat half-gaps 0.2-0.3: entry
+    curvatures above 3.3, so gas filling the pore rests at C = 2.5.
+    """
+    radii = np.array([1.0, 0.8, 1.1, 0.9, 1.0])
+    chords = radii + np.roll(radii, -1) + np.asarray(gaps)
+    distance = brentq(lambda d: (2.0 * np.arcsin(chords / (2.0 * d))).sum() - 2.0 * np.pi,
+                      chords.max() / 2.0 + 1e-9, 10.0)
+    angles = 0.3 + np.concatenate([[0.0], np.cumsum(2.0 * np.arcsin(chords / (2.0 * distance)))[:-1]])
+    ring = distance * np.column_stack([np.cos(angles), np.sin(angles)])
+    half = 3.5
+    wall_y = np.linspace(-half, half, 8)   # radius 0.8 every 1.0: the face is inside the wall disks
+    wall = np.column_stack([np.full(len(wall_y), -half), wall_y])
+    return Packing(np.vstack([ring, wall]), np.concatenate([radii, np.full(len(wall_y), 0.8)]),
+                   [[-half, -half], [half, half]])
+
+
+@pytest.mark.filterwarnings("ignore:the inlet face")   # the inlet is sealed on purpose
+def test_forces_on_a_trapped_bubble_computed_by_pqs_sum_to_zero():
+    # Gas put in the pore grows to rest at C = 2.5 with a meniscus (zero contact angle) in each
+    # throat; it touches no box face and no other grain, so the forces on the five ring disks sum
+    # to zero.  What is left measures the solver's menisci and the force integration together.
+    packing = pore_ring()
+    curvature = 2.5
+    imbalance = []
+    for voxels in (12, 24):
+        probe = PQSSolver(packing, voxels)
+        bubble = np.linalg.norm(node_coordinates(probe.grid), axis=-1) - 0.5
+        solver = PQSSolver(packing, voxels, initial_gas=bubble)
+        record = solver.equilibrate(curvature)
+        assert record.converged
+        labels, count = ndimage.label(solver.phi < 0)
+        assert count == 1, "the bubble must be the only gas"
+        f = grain_forces(solver.phi, solver.grid, packing, curvature, 1.0)
+        assert (f.gas_fraction[:5] > 0.1).all() and (f.gas_fraction[5:] == 0).all()
+        assert (f.total[5:] == 0).all()
+        largest = np.linalg.norm(f.total, axis=1).max()
+        imbalance.append(np.linalg.norm(f.total.sum(axis=0)) / largest)
+        print(f"{voxels} nodes per radius 0.8: |sum F| / max |F_i| = {imbalance[-1]:.4f}, "
+              f"r = {np.round(f.gas_fraction[:5], 3)}")
+    # measured 4.8 % at 12 and 1.6 % at 24 nodes per smallest radius
+    assert imbalance[1] < 0.03
+    assert imbalance[1] < 0.6 * imbalance[0]
+
+
+# --- 3. what is not simulated ----------------------------------------------------------------
+
+def two_grain_scene():
+    """Grain 0 under a gas cap, grain 1 far away in water."""
+    box = np.array([[-1.3, -1.3], [4.0, 1.3]])
+    packing = Packing([[0.0, 0.0], [2.8, 0.1]], [1.0, 0.9], box)
+    grid = Grid.for_box(box, 0.05)
+    plane = 0.3 - node_coordinates(grid)[..., 0]     # gas where x > 0.3 ... and beyond grain 0 only:
+    plane = np.maximum(plane, node_coordinates(grid)[..., 0] - 1.6)   # gas in the slab 0.3 < x < 1.6
+    return masked(packing, grid, plane), grid, packing
+
+
+def test_grains_not_touching_gas_feel_exactly_nothing():
+    phi, grid, packing = two_grain_scene()
+    f = grain_forces(phi, grid, packing, 2.0, 1.0, math.radians(30.0))
+    assert f.gas_fraction[0] > 0.2 and np.linalg.norm(f.total[0]) > 0.1
+    assert f.gas_fraction[1] == 0.0
+    for field in (f.gas_direction, f.pressure, f.tension, f.total):
+        assert (field[1] == 0.0).all()
+    all_water = grain_forces(np.abs(phi) + 3 * grid.spacing, grid, packing, 2.0, 1.0, 0.3)   # films 3 dx thick
+    for field in (all_water.gas_fraction, all_water.gas_direction, all_water.pressure, all_water.tension):
+        assert (field == 0.0).all()
+
+
+def test_effects_not_asked_for_are_zero_and_not_computed(monkeypatch):
+    phi, grid, packing = two_grain_scene()
+    calls = []
+    real = forces.sample_surface
+
+    def recording(*args):
+        calls.append(args[13:15])          # want_rim, want_line
+        return real(*args)
+
+    monkeypatch.setattr(forces, "sample_surface", recording)
+    theta = math.radians(40.0)
+    both = grain_forces(phi, grid, packing, 2.0, 1.0, theta)
+    assert calls[-1] == (True, True)
+    no_tension = grain_forces(phi, grid, packing, 2.0, 1.0, theta, surface_tension=False)
+    assert calls[-1] == (False, False), "no contact-line integral without surface tension"
+    assert (no_tension.tension == 0.0).all()
+    assert np.array_equal(no_tension.pressure, both.pressure)
+    assert np.array_equal(no_tension.total, no_tension.pressure)
+    no_pressure = grain_forces(phi, grid, packing, 2.0, 1.0, theta, gas_pressure=False)
+    assert (no_pressure.pressure == 0.0).all()
+    assert np.allclose(no_pressure.tension, both.tension, rtol=1e-12, atol=0.0)
+    assert np.array_equal(no_pressure.total, no_pressure.tension)
+    grain_forces(phi, grid, packing, 2.0, 1.0, 0.0)
+    assert calls[-1] == (True, False), "at zero contact angle the tension needs no line integral"
+    neither = grain_forces(phi, grid, packing, 2.0, 1.0, theta, gas_pressure=False, surface_tension=False)
+    assert (neither.total == 0.0).all()
+    assert np.array_equal(neither.gas_fraction, both.gas_fraction)   # the kinematic rule still gets r and f
+
+
+# --- contacts and mirror faces ----------------------------------------------------------------
+
+def test_overlapping_grains_in_gas_feel_pressure_only_on_their_exposed_surface():
+    # Two overlapping disks wholly in gas: on each the pressure acts on the exposed arc, the net
+    # force 2 Pc R sin(beta) toward the other disk (beta the half-angle of the hidden arc); no
+    # contact line, so no tension, which tests the correction to the cos(theta) identity at the rim.
+    radii = np.array([1.0, 0.7])
+    separation = 1.4
+    packing = Packing([[0.0, 0.0], [separation, 0.0]], radii, [[-1.5, -1.5], [2.5, 1.5]])
+    grid = Grid.for_box(packing.box, 0.025)
+    phi = masked(packing, grid, np.full(grid.shape, -1.0))
+    pc, gamma = 2.0, 1.0
+    f = grain_forces(phi, grid, packing, pc, gamma, math.radians(30.0))
+    half_chord = math.sqrt(radii[0] ** 2 - ((separation ** 2 + radii[0] ** 2 - radii[1] ** 2)
+                                            / (2 * separation)) ** 2)
+    expected = 2.0 * pc * half_chord
+    print("pressure", f.pressure, "expected", expected, "tension", f.tension)
+    assert np.allclose(f.pressure, [[expected, 0.0], [-expected, 0.0]], atol=0.01 * expected)
+    assert np.abs(f.tension).max() < 0.01 * gamma * radii.sum()
+    hidden = [math.asin(half_chord / r) / math.pi for r in radii]
+    assert np.allclose(f.gas_fraction, 1.0 - np.array(hidden), atol=0.01)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_grain_on_a_mirror_face_sees_the_mirror_image_of_the_gas(dim):
+    # The half box with the grain centred on its face y = 0 stands for the full box (DESIGN.md,
+    # levelset.padded): the same gas cap, symmetric about the face, gives the same force.
+    spacing = 0.05 if dim == 2 else 0.1
+    alpha, theta = math.radians(70.0), math.radians(30.0)
+    e = np.array([0.8, 0.0, 0.6][:dim])
+    results = []
+    for lower in (-1.3, 0.0):
+        box = np.array([[-1.3, lower, -1.3][:dim], [1.3] * dim])
+        centre = np.array([0.0137, 0.0, 0.0071][:dim])
+        packing = Packing([centre], [1.0], box)
+        grid = Grid.for_box(box, spacing)
+        plane = math.cos(alpha) - (node_coordinates(grid) - centre) @ e
+        results.append(grain_forces(masked(packing, grid, plane), grid, packing, 2.0, 1.0, theta))
+    full, half = results
+    print("full box", full.total, "half box", half.total)
+    assert np.allclose(half.total, full.total, atol=1e-3 * np.linalg.norm(full.total))
+    assert abs(half.gas_fraction[0] - full.gas_fraction[0]) < 1e-3
+
+
+# --- inputs ---------------------------------------------------------------------------------------
+
+def test_bad_inputs_are_refused_with_clear_messages():
+    phi, grid, packing = two_grain_scene()
+    with pytest.raises(ValueError, match="shape"):
+        grain_forces(phi[:-1], grid, packing, 1.0, 1.0)
+    bad = phi.copy()
+    bad[3, 4] = np.nan
+    with pytest.raises(ValueError, match=r"not finite at node \(3, 4\)"):
+        grain_forces(bad, grid, packing, 1.0, 1.0)
+    with pytest.raises(ValueError, match="gamma"):
+        grain_forces(phi, grid, packing, 1.0, -0.1)
+    with pytest.raises(ValueError, match="pc must be a finite number"):
+        grain_forces(phi, grid, packing, np.inf, 1.0)
+    with pytest.raises(ValueError, match="degrees"):
+        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=30.0)
+    with pytest.raises(ValueError, match="contact_angle"):
+        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=-0.1)
+    with pytest.raises(ValueError, match="quadrature"):
+        grain_forces(phi, grid, packing, 1.0, 1.0, quadrature=0)
+    with pytest.raises(ValueError, match="real numbers"):
+        grain_forces(phi.astype(complex), grid, packing, 1.0, 1.0)
+    with pytest.raises(ValueError, match="2D packing on a 3D grid"):
+        grain_forces(np.zeros((5, 5, 5)), Grid((5, 5, 5), 0.5, (0, 0, 0)), packing, 1.0, 1.0)
+
+
+def test_result_is_a_frozen_record_of_arrays():
+    phi, grid, packing = two_grain_scene()
+    f = grain_forces(phi, grid, packing, 1.0, 1.0)
+    assert isinstance(f, GrainForces)
+    assert f.gas_fraction.shape == (2,) and f.total.shape == (2, 2)
+    with pytest.raises(AttributeError):
+        f.total = None
+
+
+# --- kernels against slow numpy references ---------------------------------------------------
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_fold_and_multilinear_match_scipy_with_mirror_boundaries(dim):
+    rng = np.random.default_rng(3)
+    shape = (7, 6, 5)[:dim]
+    grid = Grid(shape, 0.3, (0.2, -0.1, 0.4)[:dim])
+    values = rng.normal(size=shape)
+    points = np.asarray(grid.origin) + rng.uniform(-1.5, 1.0, (200, dim)) * (np.array(shape) - 1) * 0.3 * 1.5
+    u = np.empty(dim)
+    sign = np.empty(dim)
+    ours = []
+    for p in points:
+        forces.fold_into_grid(p, np.array(grid.origin), grid.spacing, np.array(shape), u, sign)
+        ours.append(forces.multilinear(values.ravel(), np.array(shape), u))
+    reference = ndimage.map_coordinates(values, grid.to_voxel(points).T, order=1, mode="mirror")
+    assert np.allclose(ours, reference, atol=1e-12)
+
+
+def slow_unmasked_excess(phi, psi, tolerance, layers):
+    excess = phi - psi
+    known = np.abs(excess) > tolerance
+    for _ in range(layers):
+        new, new_known = excess.copy(), known.copy()
+        for index in zip(*np.nonzero(~known)):
+            candidates = []
+            for axis in range(phi.ndim):
+                for side in (-1, 1):
+                    near, far = list(index), list(index)
+                    last = phi.shape[axis] - 1
+                    for item, step in ((near, side), (far, 2 * side)):
+                        q = index[axis] + step
+                        item[axis] = -q if q < 0 else (2 * last - q if q > last else q)
+                    if known[tuple(near)] and known[tuple(far)]:
+                        candidates.append(2 * excess[tuple(near)] - excess[tuple(far)])
+            if candidates:
+                new[index] = min(np.mean(candidates), 0.0)
+                new_known[index] = True
+        excess, known = new, new_known
+    return excess
+
+
+def test_unmasked_excess_matches_a_slow_reference():
+    phi, grid, packing, _ = cap_scene(2, math.radians(60.0), 0.1)
+    psi = mask_level_set(packing, grid, reach=1.0)
+    fast = forces.unmasked_excess(phi.ravel(), psi.ravel(), np.array(grid.shape), 1e-9, 2).reshape(grid.shape)
+    slow = slow_unmasked_excess(phi, psi, 1e-9, 2)
+    assert np.allclose(fast, slow, atol=1e-12)
+    assert (fast <= phi - psi + 1e-12).all()       # masked nodes only ever get gas values
+
+
+def test_surface_sampling_matches_a_numpy_reference():
+    # g at the quadrature points: e read with scipy at the two shells, F and S in numpy
+    phi, grid, packing, _ = cap_scene(2, math.radians(50.0), 0.05)
+    dx = grid.spacing
+    psi = mask_level_set(packing, grid, reach=1.0)
+    shape = np.array(grid.shape)
+    excess = forces.unmasked_excess(phi.ravel(), psi.ravel(), shape, forces.MASK_TOLERANCE * dx,
+                                    forces.UNMASK_LAYERS)
+    normals, _ = forces.unit_sphere_quadrature(2, 400)
+    m = len(normals)
+    gas, exposure, density, gradient = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 2))
+    contact = forces._contact_parameters(dx)
+    shells = np.array(forces.SHELLS) * dx
+    forces.sample_surface(excess, shape, np.array(grid.origin), dx, packing.centres, packing.radii, 0,
+                          np.array([0]), normals, shells, contact, forces.EXPOSURE_WIDTH * dx, forces.STEP * dx,
+                          False, False, gas, exposure, density, gradient)
+    e1, e2 = (ndimage.map_coordinates(excess.reshape(grid.shape),
+                                      grid.to_voxel(packing.centres[0] + (1.0 + d) * normals).T, order=1,
+                                      mode="mirror") for d in shells)
+    d1, d2 = shells
+    rising = e2 >= e1
+    surface = np.where(rising, (d2 * e1 - d1 * e2) / (d2 - d1), e2)
+    rise = np.where(rising, d1 * (e2 - e1) / (d2 - d1), 0.0)
+    film, slope, floor, width = contact
+    f = d1 * (surface - film * np.exp(-(rise / (slope * d1)) ** 2)) / (rise + floor)
+    x = np.clip(f / width, -1.0, 1.0)
+    expected = 1.0 - 0.5 * (1.0 + x + np.sin(np.pi * x) / np.pi)
+    assert np.allclose(gas, expected, atol=1e-10)
+    assert (exposure == 1.0).all()
