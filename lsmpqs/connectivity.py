@@ -1,4 +1,4 @@
-"""Which gas is connected to the inlet, which water to the outlet.
+"""Which gas is connected to the gas source (inlet face or injection region), which water to the outlet.
 
 Gas is connected through shared voxel faces only: a gas path must be open
 through a whole voxel face.  Water is connected through faces, edges and
@@ -32,32 +32,40 @@ def face_slice(shape, face, depth=0):
     return tuple(index)
 
 
-def connected_to_face(phase, face, full_connectivity):
-    """Nodes of ``phase`` (bool array) in a component that reaches the face."""
+def face_mask(shape, face):
+    """Boolean mask of the nodes on one box face."""
+    mask = np.zeros(shape, dtype=bool)
+    mask[face_slice(shape, face)] = True
+    return mask
+
+
+def connected_to(phase, seeds, full_connectivity):
+    """Nodes of ``phase`` (bool array) in a component that contains a node of ``seeds`` (bool array)."""
     structure = ndimage.generate_binary_structure(phase.ndim, phase.ndim if full_connectivity else 1)
     labels, _ = ndimage.label(phase, structure=structure)
-    touching = np.unique(labels[face_slice(phase.shape, face)])
+    touching = np.unique(labels[seeds])
     touching = touching[touching > 0]
     return np.isin(labels, touching)
 
 
-def gas_connected_to_inlet(gas, inlet):
-    return connected_to_face(gas, inlet, full_connectivity=False)
+def gas_connected_to_inlet(gas, source):
+    """Gas nodes connected to the source nodes (the inlet face and/or an injection region)."""
+    return connected_to(gas, source, full_connectivity=False)
 
 
 def water_connected_to_outlet(water, outlet, pore):
     """Water nodes connected to the outlet, bridging gaps of one node within ``pore``."""
     bridged = dilate(water) & pore
-    return water & connected_to_face(bridged, outlet, full_connectivity=True)
+    return water & connected_to(bridged, face_mask(water.shape, outlet), full_connectivity=True)
 
 
-def percolates(gas, inlet, outlet):
-    """True when one gas component spans from the inlet face to the outlet.
+def percolates(gas, source, outlet):
+    """True when gas connected to the source nodes reaches the outlet.
 
     The outlet's own node plane is the water reservoir, so gas arriving in the
     plane next to it has crossed the sample.
     """
-    spanning = gas_connected_to_inlet(gas, inlet)
+    spanning = gas_connected_to_inlet(gas, source)
     return bool(spanning[face_slice(gas.shape, outlet, depth=1)].any())
 
 

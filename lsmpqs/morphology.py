@@ -18,7 +18,8 @@ def sphere_invasion(psi, gas, inlet, curvature, spacing):
     """Signed distance to the union of balls of radius (d - 1) / C that slide in from the gas, or None.
 
     A ball starts where it lies wholly in the current gas, or is centred on
-    the inlet face (the reservoir beyond it is gas), and moves through the
+    a source node (the inlet face, beyond which the reservoir is gas, or an
+    injection region), and moves through the
     nodes where it fits between the grains.
 
     Parameters
@@ -27,8 +28,8 @@ def sphere_invasion(psi, gas, inlet, curvature, spacing):
         Mask level set (signed distance to the grains, positive in solid).
     gas : ndarray of bool
         The current gas.
-    inlet : tuple of slices
-        Index of the inlet face's nodes.
+    inlet : ndarray of bool
+        The gas source nodes.
     curvature : float
     spacing : float
         Grid spacing.

@@ -5,13 +5,15 @@ At each imposed curvature C the gas/water interface is evolved with
 2006).  phi < 0 is gas, psi > 0 is solid; after every Runge-Kutta stage
 
     phi = max(min(phi, upper), lower),
-    lower = max(psi, water lock),  upper = min(inlet reservoir, gas lock),
+    lower = max(psi, water lock),  upper = min(gas source, gas lock),
 
-so gas never enters a grain (zero contact angle), the inlet face stays a
-gas reservoir, and trapped phases keep their place.  The water lock holds
+so gas never enters a grain (zero contact angle), the gas source stays gas,
+and trapped phases keep their place.  The gas source is the reservoir
+beyond the inlet face, or an injection region (``gas_source``, e.g. gas put
+into a few pores), or both.  The water lock holds
 the level set of water that lost its connection to the outlet: trapped water
 cannot shrink, though water reaching it may merge with it.  The gas lock does
-the same for gas cut off from the inlet.  Both are rebuilt by
+the same for gas cut off from the source.  Both are rebuilt by
 ``scipy.ndimage.label`` at every steady-state check.
 
 Steady state is checked every few time steps (see ``PQSSolver.equilibrate``):
@@ -26,7 +28,7 @@ import warnings
 
 import numpy as np
 
-from .connectivity import (dilate, face_slice, gas_connected_to_inlet, parse_face, percolates,
+from .connectivity import (dilate, face_mask, face_slice, gas_connected_to_inlet, parse_face, percolates,
                            water_connected_to_outlet)
 from .geometry import mask_level_set
 from .grid import Grid
@@ -97,15 +99,20 @@ class PQSSolver:
         Nodes per smallest grain radius; the grid spacing is ``min(radii) / voxels_per_radius``.
     inlet, outlet : str
         Box faces ('x-', 'x+', 'y-', ...) of the gas reservoir and of the water exit.
-        Every other face is a closed mirror plane.
+        Every other face is a closed mirror plane.  ``inlet=None`` (only with
+        ``gas_source``): no face reservoir, the injection region is the only source.
     settings : SolverSettings
     initial_gas : ndarray, optional
         Level set (negative inside) of gas present from the start besides the
         inlet reservoir, on the solver's grid.
+    gas_source : ndarray, optional
+        Level set (negative inside) of an injection region on the solver's
+        grid: gas held at the imposed pressure throughout, like the inlet
+        reservoir.  Gas cut off from every source is trapped (see ``settings.trapping``).
     """
 
     def __init__(self, packing, voxels_per_radius, inlet="x-", outlet="x+", settings=None,
-                 initial_gas=None):
+                 initial_gas=None, gas_source=None):
         if not voxels_per_radius >= 2:
             raise ValueError(f"voxels_per_radius must be at least 2 (got {voxels_per_radius}); "
                              "4 or more across the narrowest throat is needed for accurate entry curvatures")
@@ -113,14 +120,16 @@ class PQSSolver:
         self.settings = settings or SolverSettings()
         self.voxels_per_radius = float(voxels_per_radius)
         self.grid = Grid.for_box(packing.box, packing.radii.min() / voxels_per_radius)
-        self.inlet = parse_face(inlet, packing.dim)
+        if inlet is None and gas_source is None:
+            raise ValueError("with no inlet face, give a gas_source (the injection region)")
+        self.inlet = None if inlet is None else parse_face(inlet, packing.dim)
         self.outlet = parse_face(outlet, packing.dim)
         if self.inlet == self.outlet:
             raise ValueError("inlet and outlet are the same face")
         self.layout = PaddedLayout(self.grid.shape)
         self._scheme = SCHEMES[self.settings.scheme]
         self._weights = self.grid.node_weights()
-        for face in (self.inlet, self.outlet):  # the reservoirs are not part of the sample
+        for face in self._reservoir_faces():  # the reservoirs are not part of the sample
             self._weights[face_slice(self.grid.shape, face)] = 0.0
         dx = self.grid.spacing
         self._band = self.settings.band_width * dx
@@ -129,13 +138,21 @@ class PQSSolver:
         self._pore_volume = self._volume(self.psi)
         self.water_lock = np.full(self.grid.shape, -np.inf)
         self.gas_lock = np.full(self.grid.shape, np.inf)
-        self._gas_reservoir = self._reservoir_distance(self.inlet)
+        self.gas_source = None if gas_source is None else np.asarray(gas_source, dtype=float)
+        self._gas_reservoir = self._source_distance()
         self._water_reservoir = -self._reservoir_distance(self.outlet)
         phi = np.minimum(self.layout.interior(self._gas_reservoir), self._outer)
         if initial_gas is not None:
             phi = np.minimum(phi, initial_gas)
         self._install(np.maximum(np.maximum(phi, self.psi), self.layout.interior(self._water_reservoir)))
         self.last_curvature = -np.inf
+        from .resolution import check_resolution
+        check_resolution(self)  # warns of throats narrower than two spacings and of closed reservoir faces
+        if self.settings.trapping:
+            # water with no path to the outlet from the start (behind a wall of touching grains, or
+            # with the outlet face covered) is trapped before the first step's morphological jump can
+            # drain it; otherwise the result would depend on morphological_start
+            self._update_trapping()
 
     # --- state ---------------------------------------------------------------------------
     @property
@@ -162,11 +179,36 @@ class PQSSolver:
         upper = self.layout.pad(np.minimum(inner(self._gas_reservoir), self.gas_lock))
         for face, bound, reservoir in ((self.outlet, lower, self._water_reservoir),
                                        (self.inlet, upper, self._gas_reservoir)):
+            if face is None:
+                continue
             ghosts = self.layout.face_ghosts(*face)
             bound[ghosts] = reservoir[ghosts]
         self._lower, self._upper = lower, upper
         self._phi = self.layout.pad(phi)
         self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
+
+    def _reservoir_faces(self):
+        return [face for face in (self.inlet, self.outlet) if face is not None]
+
+    def _source_distance(self):
+        """Padded signed distance to the gas source: the inlet reservoir and/or the injection region."""
+        distance = np.full(self.layout.padded_shape, np.inf)
+        if self.inlet is not None:
+            distance = self._reservoir_distance(self.inlet)
+        if self.gas_source is not None:
+            if self.gas_source.shape != self.grid.shape:
+                raise ValueError(f"gas_source has shape {self.gas_source.shape}, the grid is {self.grid.shape}")
+            distance = np.minimum(distance, self.layout.pad(self.gas_source))
+        return distance
+
+    def source_nodes(self):
+        """Boolean mask of the nodes gas can be connected to: the inlet face and the injection region."""
+        nodes = np.zeros(self.grid.shape, dtype=bool)
+        if self.inlet is not None:
+            nodes |= face_mask(self.grid.shape, self.inlet)
+        if self.gas_source is not None:
+            nodes |= self.gas_source < 0
+        return nodes
 
     def _reservoir_distance(self, face):
         """Signed distance to a reservoir: the face's node plane thickened by half a node spacing."""
@@ -177,6 +219,23 @@ class PQSSolver:
         shape = [1] * self.grid.dim
         shape[axis] = -1
         return np.broadcast_to(distance.reshape(shape), self.layout.padded_shape).copy()
+
+    def move_grains(self, centres):
+        """Put the grains at new ``centres`` and re-mask the interface on the new pore space.
+
+        psi is rebuilt; gas cannot sit inside a grain (phi >= psi), and space a
+        grain vacated keeps the positive phi it had inside the grain, so it
+        fills with water, which the gas may invade when the interface is next
+        equilibrated.  Locked gas under a grain's new position is released,
+        and the next drainage step starts from a fresh morphological jump,
+        since pores may have opened at the current curvature.
+        """
+        self.packing = self.packing.moved(centres)
+        self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
+        self._pore_volume = self._volume(self.psi)
+        self.gas_lock[self.psi > 0] = np.inf
+        self._install(np.maximum(self.phi, self.psi))
+        self.last_curvature = -np.inf
 
     # --- measurements --------------------------------------------------------------------
     def _volume(self, level_set):
@@ -193,8 +252,8 @@ class PQSSolver:
         return self.layout.interior(self._phi) < 0
 
     def percolated(self):
-        """Does gas connected to the inlet reach the outlet (the node plane next to its reservoir)?"""
-        return percolates(self.gas(), self.inlet, self.outlet)
+        """Does gas connected to the source reach the outlet (the node plane next to its reservoir)?"""
+        return percolates(self.gas(), self.source_nodes(), self.outlet)
 
     def interface_area(self):
         """Area (2D: length per unit depth) of the gas/water interface, not counting gas/grain contact.
@@ -231,7 +290,7 @@ class PQSSolver:
     # --- evolution -----------------------------------------------------------------------
     def _fill_ghosts(self, field):
         self.layout.fill_ghosts(field)
-        for face in (self.inlet, self.outlet):
+        for face in self._reservoir_faces():
             ghosts = self.layout.face_ghosts(*face)
             field[ghosts] = np.maximum(np.minimum(field[ghosts], self._upper[ghosts]), self._lower[ghosts])
 
@@ -275,12 +334,12 @@ class PQSSolver:
         return self.layout.interior_index
 
     def _update_trapping(self):
-        """Lock water cut off from the outlet and gas cut off from the inlet; True if anything new."""
+        """Lock water cut off from the outlet and gas cut off from the source; True if anything new."""
         phi = self.layout.interior(self._phi)
         water = (phi > 0) & (self.psi < 0)
         new_water = water & ~water_connected_to_outlet(water, self.outlet, self.psi < 0) & (self.water_lock == -np.inf)
         gas = phi < 0
-        new_gas = gas & ~gas_connected_to_inlet(gas, self.inlet) & (self.gas_lock == np.inf)
+        new_gas = gas & ~gas_connected_to_inlet(gas, self.source_nodes()) & (self.gas_lock == np.inf)
         if not (new_water.any() or new_gas.any()):
             return False
         if new_water.any():
@@ -294,7 +353,7 @@ class PQSSolver:
 
     def _invade_by_spheres(self, curvature):
         """Add to the gas every ball of the meniscus radius that can slide there from the gas."""
-        balls = sphere_invasion(self.psi, self.gas(), face_slice(self.grid.shape, self.inlet), curvature,
+        balls = sphere_invasion(self.psi, self.gas(), self.source_nodes(), curvature,
                                 self.grid.spacing)
         if balls is None:
             return
@@ -367,8 +426,8 @@ class PQSSolver:
             current = self._phi.ravel()
             measured = previous is not None and settle <= 0
             if measured:
-                moved = interface_displacement(previous, current, band, strides, lower, upper)
-            drift = interface_displacement(reinitialised, current, band, strides, lower, upper)
+                moved = interface_displacement(previous, current, band, strides, lower, upper, dx)
+            drift = interface_displacement(reinitialised, current, band, strides, lower, upper, dx)
             deviation = gradient_deviation(current, band, strides, lower, upper, dx)
             tock = time.perf_counter()
             timing["levelset"] += tock - tick
@@ -388,7 +447,7 @@ class PQSSolver:
                 previous = current.copy()
                 continue
             if cycle_start is not None and not relocked:
-                moved = interface_displacement(cycle_start, current, band, strides, lower, upper)
+                moved = interface_displacement(cycle_start, current, band, strides, lower, upper, dx)
                 LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, dSw %.3g",
                           cycle_steps, moved, abs(saturation - cycle_saturation))
                 if moved < threshold * cycle_steps / interval and \

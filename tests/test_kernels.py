@@ -98,5 +98,5 @@ def test_reinitialisation_restores_distance_and_keeps_the_interface():
     # second order: a twentieth of a node spacing on this circle (kappa dx = 0.05); the distortion was 0.5 dx
     assert np.abs(layout.interior(phi) - inner)[band].max() < 0.1 * grid.spacing
     moved = interface_displacement(distorted.ravel(), phi.ravel(), nodes, layout.strides,
-                                   np.full(phi.size, -np.inf), np.full(phi.size, np.inf))
+                                   np.full(phi.size, -np.inf), np.full(phi.size, np.inf), grid.spacing)
     assert moved < 0.02

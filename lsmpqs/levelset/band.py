@@ -57,15 +57,19 @@ def _crossing(a, b):
 
 
 @njit(cache=True)
-def interface_displacement(before, after, nodes, strides, lower, upper):
-    """Largest motion of the free zero level set between two fields, in node spacings.
+def interface_displacement(before, after, nodes, strides, lower, upper, spacing):
+    """Largest normal motion of the free zero level set between two fields, in node spacings.
 
     For every grid edge from a node in ``nodes`` that the interface crosses in
     either field, compare where the linear interpolant crosses zero.  Unlike
     the change of phi itself, this ignores the spreading of level sets next to
-    a curved interface, which is not motion of the interface.  Edges with a
-    node held at a lock (gas against a grain, trapped phases, the reservoir)
-    are not free interface and are skipped.
+    a curved interface, which is not motion of the interface.  The shift along
+    the edge is weighted by the edge's share of the gradient, |phi_q - phi_p| /
+    spacing (at most 1): on an edge nearly parallel to the interface, or where
+    phi is nearly flat (a sub-voxel film next to a grain), a tiny change of
+    phi moves the crossing a long way along the edge but the interface hardly
+    at all.  Edges with a node held at a lock (gas against a grain, trapped
+    phases, the reservoir) are not free interface and are skipped.
     """
     worst = 0.0
     for j in range(nodes.shape[0]):
@@ -78,7 +82,8 @@ def interface_displacement(before, after, nodes, strides, lower, upper):
                 continue
             if after[q] <= lower[q] or after[q] >= upper[q]:
                 continue
-            worst = max(worst, abs(_crossing(after[p], after[q]) - _crossing(before[p], before[q])))
+            share = min(1.0, 0.5 * (abs(after[q] - after[p]) + abs(before[q] - before[p])) / spacing)
+            worst = max(worst, share * abs(_crossing(after[p], after[q]) - _crossing(before[p], before[q])))
     return worst
 
 
