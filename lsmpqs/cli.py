@@ -7,6 +7,7 @@ Examples
     python -m lsmpqs drain pack.txt --box 0,0,10,6 --curvature 1:8:0.25 \\
         --voxels-per-radius 8 --out run.h5
     python -m lsmpqs drain pack.txt ... --out run.h5 --resume   # continue after a stop
+    python -m lsmpqs drain pack.txt ... --grains kinematic --k0 0.2 --rigid-fraction 0.8
     python -m lsmpqs imbibe run.h5 --curvature 8:0.5:-0.25      # writes run-imbibition.h5
 """
 import argparse
@@ -17,6 +18,8 @@ import numpy as np
 
 from .io import RunFile, RunFileError
 from .packing import Packing, PackingError, read_text
+from .grains import FixedGrains, KinematicGrains
+from .kinematic import KinematicRule
 from .pqs import parse_schedule
 from .run import drain, imbibe, resume
 from .settings import SolverSettings
@@ -48,6 +51,13 @@ def _parser():
     drain_cmd.add_argument("--outlet", default="x+", help="water exit face (default x+)")
     drain_cmd.add_argument("--no-trapping", action="store_true", help="let cut-off water drain")
     drain_cmd.add_argument("--dim", type=int, choices=(2, 3), help="force 2D or 3D (default: 2D if all z are equal)")
+    drain_cmd.add_argument("--grains", choices=("fixed", "kinematic"), default="fixed",
+                           help="fixed grains, or the report's kinematic rule after every step")
+    drain_cmd.add_argument("--k0", type=float, help="kinematic: largest grain step (packing length unit)")
+    drain_cmd.add_argument("--rigid-fraction", type=float, default=0.8,
+                           help="kinematic: centres stay at least RF (r_i + r_j) apart (default 0.8)")
+    drain_cmd.add_argument("--gamma", type=float, default=1.0,
+                           help="interfacial tension for the stored forces (default 1: forces in units of gamma)")
     drain_cmd.add_argument("--resume", action="store_true", help="continue --out from its last complete step")
     drain_cmd.add_argument("--scheme", choices=("weno5", "eno2"), default="weno5")
     drain_cmd.add_argument("--speed-tolerance", type=float, default=SolverSettings.speed_tolerance,
@@ -76,7 +86,18 @@ def _drain(args):
                               speed_tolerance=args.speed_tolerance)
     schedule = parse_schedule(args.curvature, +1)
     return drain(packing, schedule, args.voxels_per_radius, out=args.out, inlet=args.inlet, outlet=args.outlet,
-                 settings=settings, progress=not args.quiet, field_stride=args.field_stride)
+                 settings=settings, progress=not args.quiet, field_stride=args.field_stride,
+                 grains=_grain_model(args))
+
+
+def _grain_model(args):
+    if args.grains == "fixed":
+        if args.k0 is not None:
+            raise ValueError("--k0 only applies with --grains kinematic")
+        return FixedGrains(gamma=args.gamma)
+    if args.k0 is None:
+        raise ValueError("--grains kinematic needs --k0 LENGTH (the largest grain step, in the packing's unit)")
+    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, args.rigid_fraction))
 
 
 def _check_resumable(args):
@@ -89,6 +110,8 @@ def _check_resumable(args):
                                "remove --resume or the file to start afresh")
         if float(run_file.attrs["voxels_per_radius"]) != args.voxels_per_radius:
             raise RunFileError(f"{args.out} was run at {run_file.attrs['voxels_per_radius']} voxels per radius")
+        if run_file.attrs["grains"] != _grain_model(args).to_json():
+            raise RunFileError(f"{args.out} was run with other grain settings ({run_file.attrs['grains']})")
 
 
 def _imbibe(args):

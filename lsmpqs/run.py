@@ -2,12 +2,13 @@
 import sys
 import time
 
+from .grains import FixedGrains
 from .io import RunFile
 from .pqs import PQSSolver
 
 
-def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None):
-    """Equilibrate ``solver`` at each curvature of ``schedule`` in turn.
+def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None, grains=None):
+    """Equilibrate ``solver`` at each curvature of ``schedule`` in turn, letting the grains respond.
 
     Parameters
     ----------
@@ -19,21 +20,26 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
         Print one line per step to stderr: C, Sw, time steps, wall time.
     first_index, total : int
         Position of ``schedule[0]`` in the whole run and the run's length, for the progress display.
+    grains : grain model, optional
+        ``FixedGrains`` (default), ``KinematicGrains``, or any object with the
+        same ``settle`` method (see ``lsmpqs.grains``).
 
     Returns
     -------
     list of StepRecord
     """
+    grains = grains or FixedGrains()
     total = total or first_index + len(schedule)
     records = []
     started = time.perf_counter()
     for offset, curvature in enumerate(schedule):
-        record = solver.equilibrate(curvature)
+        record, grain_step = grains.settle(solver, curvature, solver.equilibrate(curvature))
         if run_file is not None:
-            run_file.append(record, solver)
+            run_file.append(record, solver, grain_step)
         records.append(record)
         if progress:
-            note = "  percolated" if record.percolated else ""
+            note = f"  moved {grain_step.moved}" if grain_step.moved else ""
+            note += "  percolated" if record.percolated else ""
             note += "" if record.converged else "  NOT CONVERGED"
             print(f"[{first_index + offset + 1:>3}/{total}] C = {curvature:9.4g}  Sw = {record.water_saturation:.4f}"
                   f"  steps = {record.time_steps:>6}  {record.wall_seconds:7.2f} s"
@@ -42,15 +48,18 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
 
 
 def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+", settings=None,
-          progress=True, field_stride=1):
-    """Fixed-grain primary drainage of ``packing`` through ``schedule`` (rising curvatures).
+          progress=True, field_stride=1, grains=None, initial_gas=None):
+    """Primary drainage of ``packing`` through ``schedule`` (rising curvatures).
 
-    Returns the solver at the end state and the list of StepRecord.
+    ``grains`` is the grain model (default fixed grains, see ``lsmpqs.grains``);
+    ``initial_gas`` as for ``PQSSolver``.  Returns the solver at the end state
+    and the list of StepRecord.
     """
-    solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings)
-    run_file = RunFile.create(out, solver, "drainage", schedule, field_stride) if out else None
+    solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
+                       initial_gas=initial_gas)
+    run_file = RunFile.create(out, solver, "drainage", schedule, field_stride, grains) if out else None
     try:
-        records = run_schedule(solver, schedule, run_file, progress)
+        records = run_schedule(solver, schedule, run_file, progress, grains=grains)
     finally:
         if run_file is not None:
             run_file.close()
@@ -67,7 +76,8 @@ def resume(path, progress=True):
                 print(f"{path}: all {len(schedule)} steps are complete", file=sys.stderr)
             return run_file.solver(), []
         solver = run_file.solver()
-        records = run_schedule(solver, schedule[done:], run_file, progress, first_index=done, total=len(schedule))
+        records = run_schedule(solver, schedule[done:], run_file, progress, first_index=done, total=len(schedule),
+                               grains=run_file.grains())
     return solver, records
 
 
@@ -75,9 +85,11 @@ def imbibe(source, schedule, out, progress=True, field_stride=1):
     """Imbibition (falling curvatures) from the last state of the run file ``source``."""
     with RunFile.open(source, "r") as drained:
         solver = drained.solver()
-    run_file = RunFile.create(out, solver, "imbibition", schedule, field_stride)
+        drainage_grains = drained.grains()
+    grains = FixedGrains(drainage_grains.gamma, drainage_grains.contact_angle)  # grains rest where drainage left them
+    run_file = RunFile.create(out, solver, "imbibition", schedule, field_stride, grains)
     try:
-        records = run_schedule(solver, schedule, run_file, progress)
+        records = run_schedule(solver, schedule, run_file, progress, grains=grains)
     finally:
         run_file.close()
     return solver, records

@@ -1,16 +1,21 @@
 """Run files: the documented schema, bit-for-bit determinism, resume after a stop, imbibition from a file."""
 import h5py
 import numpy as np
+import pytest
 
 from lsmpqs import write_text
 from lsmpqs.cli import main
+from lsmpqs.grains import FixedGrains, KinematicGrains
+from lsmpqs.kinematic import KinematicRule
 from lsmpqs.io import STEP_FIELDS, RunFile
 from lsmpqs.pqs import PQSSolver, curvature_schedule
 from lsmpqs.run import resume, run_schedule
 
 from geometries import half_throat_2d
 
-TIMINGS = {"wall_seconds", "levelset_seconds", "reinit_seconds", "connectivity_seconds"}
+TIMINGS = {"wall_seconds", "levelset_seconds", "reinit_seconds", "connectivity_seconds", "forces_seconds",
+           "motion_seconds"}
+KINEMATIC = ["--grains", "kinematic", "--k0", "0.05"]
 ARGS = ["--box", "-1.5,0,1.5,1.2", "--curvature", "4.4:5.2:0.2", "--voxels-per-radius", "10", "--quiet"]
 
 
@@ -39,6 +44,8 @@ def test_run_file_schema(tmp_path):
         assert f["fields/phi"].shape == f["fields/psi"].shape == tuple(f.attrs["shape"])
         assert f.attrs["spacing"] == 0.1 and np.allclose(f.attrs["origin"], [-1.5, 0.0])
         assert np.allclose(f["steps/curvature"][...], [4.4, 4.6, 4.8, 5.0, 5.2])
+        assert f["steps/centres"].shape == f["steps/forces"].shape == (5, 1, 2)
+        assert f["steps/gas_fraction"].shape == f["steps/moved"].shape[:1] + (1,)
         sw = f["steps/water_saturation"][...]
     assert np.all(np.diff(sw) <= 1e-9), "drainage must not gain water"
     assert 0.0 <= sw.min() and sw.max() <= 1.0
@@ -52,17 +59,21 @@ def test_same_input_same_output_bit_for_bit(tmp_path):
             assert np.array_equal(part_a[name], part_b[name]), name
 
 
-def test_resume_continues_a_stopped_run_exactly(tmp_path):
+@pytest.mark.parametrize("grains, extra", [(FixedGrains(), []),
+                                           (KinematicGrains(rule=KinematicRule(0.05)), KINEMATIC)])
+def test_resume_continues_a_stopped_run_exactly(tmp_path, grains, extra):
     schedule = curvature_schedule(4.4, 5.2, 0.2, +1)
-    whole = _contents(_drain_cli(tmp_path, "whole.h5"))
+    whole = _contents(_drain_cli(tmp_path, "whole.h5", *extra))
+    if extra:
+        assert whole[0]["moved"].sum() > 0, "the kinematic run moved no grain: the test checks nothing"
     # a run stopped after two of its five steps ...
     path = tmp_path / "stopped.h5"
     solver = PQSSolver(half_throat_2d(), 10)
-    with RunFile.create(path, solver, "drainage", schedule) as run_file:
-        run_schedule(solver, schedule[:2], run_file, progress=False)
+    with RunFile.create(path, solver, "drainage", schedule, grains=grains) as run_file:
+        run_schedule(solver, schedule[:2], run_file, progress=False, grains=grains)
     # ... continued by --resume reaches the same end, bit for bit
     packing = tmp_path / "throat.txt"
-    assert main(["drain", str(packing), *ARGS, "--out", str(path), "--resume"]) == 0
+    assert main(["drain", str(packing), *ARGS, "--out", str(path), "--resume", *extra]) == 0
     resumed = _contents(path)
     for name in whole[0]:
         assert np.array_equal(whole[0][name], resumed[0][name]), name
