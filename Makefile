@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv demo test bench
+.PHONY: setup setup-venv fracture demo test bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -13,7 +13,12 @@ setup:
 setup-venv:
 	bash docker/install.sh --pypi-venv $(VENV)
 
-# demo drainage run under Debian's python (YADE available)
+# the headline case: gas invasion of a compacted sediment, fixed against movable grains.
+# -L yade_bridge.noremote: yade opens neither its TCP prompt nor its XML-RPC server
+fracture: setup
+	yade -L yade_bridge.noremote -x cases/fracture.py
+
+# standalone fixed-grain drainage demo (no YADE needed)
 demo: setup
 	$(PY_DEBIAN) cases/demo_drainage.py --out runs/demo
 

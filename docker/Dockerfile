@@ -7,4 +7,4 @@ COPY . .
 # first use (debian:bookworm has no second Python, so it is a venv of Debian's python).
 RUN bash docker/install.sh && rm -rf /var/lib/apt/lists/*
 ENV OMP_NUM_THREADS=1
-CMD ["make", "demo"]
+CMD ["make", "fracture"]

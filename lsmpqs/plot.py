@@ -24,13 +24,21 @@ def capillary_curve(ax, curvature, water_saturation, percolated=None, label=None
     return line
 
 
-def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None):
-    """Gas (phi < 0) in red over a 2D packing, grain outlines black (and moved ones red)."""
+def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None, trapped=None):
+    """Gas (phi < 0) in red over a 2D packing, grain outlines black (and moved ones red).
+
+    ``trapped`` (bool array on the grid) is gas shown apart, in blue: gas cut off from its source.
+    """
+    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Circle
 
     x0, y0 = grid.origin
     x1, y1 = grid.upper
-    ax.imshow((phi < 0).T, origin="lower", extent=(x0, x1, y0, y1), cmap="Reds", vmin=0, vmax=1.4,
+    phase = (phi < 0).astype(int)
+    if trapped is not None:
+        phase[trapped] = 2
+    colours = ListedColormap(["white", "#e34a33", "#3182bd"])
+    ax.imshow(phase.T, origin="lower", extent=(x0, x1, y0, y1), cmap=colours, vmin=0, vmax=2,
               interpolation="nearest")
     for outline, colour in ((packing.centres if centres is None else centres, "black"), (moved_centres, "red")):
         if outline is None:

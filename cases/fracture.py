@@ -1,0 +1,91 @@
+"""Gas invasion of a compacted sediment: fixed grains against grains moved by YADE (report section 4).
+
+    yade -x cases/fracture.py                    # the report's case, 300 grains, r_min = 1 micrometre
+    YADE_BATCH=cases/fracture.table:7 yade -x cases/fracture.py   # the CI smoke setting (60 grains)
+    yade-batch -j 2 cases/fracture.table cases/fracture.py        # every line of the table
+    python3 cases/fracture.py                    # the same, in import mode (no network servers at all)
+
+300 grains, radii uniform in [r_min, 2 r_min], settled by gravity and compacted
+oedometrically to sigma'_v = 10 kPa (sigma'_h comes out near 8 kPa); cohesion
+c0 r_ref / R with r_ref = 1 micrometre; gamma = 0.05 N/m; gas put into the three
+pores nearest a point 4 r_min above the middle of the bottom wall; water leaves at the top.  The
+curvature C (in 1/r_min) is raised step by step; at each step the fixed-grain
+variant is plain lsmpqs, the movable one couples lsmpqs and the DEM
+(yade_bridge.coupling).  The flow geometry sees each grain at
+``flow_radius_factor`` of its radius: touching disks close every 2D pore, and
+the gap stands for the pore connectivity a 2D layer lacks.
+
+Writes to ``out``: fixed.h5 and movable.h5 (run files), capillary_curves.png,
+gas_configurations.png, and prints a per-step table, the outcome and the time split.
+"""
+import inspect
+import os
+import sys
+
+# the repository, also under `yade -x`, where __file__ is yade's launcher
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(inspect.currentframe().f_code.co_filename))))
+from yade_bridge import noremote  # noqa: E402  (first: closes yade's TCP and XML-RPC servers)
+
+noremote.close_servers()
+
+import yade_bridge.build  # noqa: E402,F401  (imports yade, also in import mode)
+from yade.utils import readParamsFromTable  # noqa: E402
+
+readParamsFromTable(
+    noTableOk=True,
+    n_grains=300, r_min=1e-6, seed=1, sigma_v=1e4, gamma=0.05, c0=1e4, friction_angle=30.0,
+    young=1e8, density=2650.0,
+    c_start=0.25, c_stop=2.5, c_step=0.25,           # curvature schedule, 1/r_min
+    voxels_per_radius=6, flow_radius_factor=0.85,
+    unbalanced_tolerance=0.01, move_tolerance=0.02, max_rounds=3, max_dem_steps=60000, max_time_steps=4000,
+    out="runs/fracture", cache="runs/cache",
+)
+from yade.params import table as p  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from lsmpqs import Packing  # noqa: E402
+from lsmpqs.grid import Grid  # noqa: E402
+from lsmpqs.injection import pore_injection  # noqa: E402
+from lsmpqs.pqs import curvature_schedule  # noqa: E402
+from lsmpqs.scene import Scene  # noqa: E402
+from lsmpqs.settings import SolverSettings  # noqa: E402
+from yade_bridge import experiment  # noqa: E402
+from yade_bridge.coupling import CouplingSettings  # noqa: E402
+from yade_bridge.prepare import Preparation, prepare_sample  # noqa: E402
+
+# The sediment and what the movable variant simulates
+scene = Scene(mobility="dem", dimension=2, gas_pressure=True, surface_tension=True, friction=True,
+              cohesion=True, gravity=True, gamma=p.gamma, friction_angle=p.friction_angle, c0=p.c0,
+              cohesion_radius=1e-6, young=p.young, density=p.density, gravity_vector=(0.0, -9.81))
+sample = prepare_sample(scene, Preparation(n_grains=p.n_grains, r_min=p.r_min, seed=p.seed, sigma_v=p.sigma_v),
+                        cache_dir=p.cache)
+print(f"sample: {p.n_grains} grains, sigma'_v {sample.sigma_v / 1e3:.2f} kPa, sigma'_h {sample.sigma_h / 1e3:.2f} kPa "
+      f"(K0 {sample.lateral_ratio:.2f}), {sample.bonds} bonds, depth {sample.depth:.3g} m")
+
+# lsmpqs works in units of r_min.  The top wall holds sigma'_v and rises when the gas lifts
+# the grains above it, so the flow domain reaches half the sample's height above the wall
+# (water, up to the outlet); a grain leaving it ends the run, keeping every completed step
+L = p.r_min
+(x0, y0), (x1, y1) = sample.packing.box / L
+packing = Packing(sample.packing.centres / L, p.flow_radius_factor * sample.packing.radii / L,
+                  [[x0, y0], [x1, y1 + 0.5 * (y1 - y0)]])
+voxels = p.voxels_per_radius * p.flow_radius_factor      # per smallest flow radius: spacing r_min / voxels_per_radius
+grid = Grid.for_box(packing.box, packing.radii.min() / voxels)
+# gas in the three pores nearest a point one grain diameter (4 r_min) above the middle of the base:
+# pores closed by grains all round, so the gas pushes grains apart rather than lifting the sample
+source, pores = pore_injection(packing, grid, near=((x0 + x1) / 2, y0 + 4.0), count=3)
+print(f"gas put into the pores at {np.round(pores, 2).tolist()} (r_min)")
+
+# Both variants, step by step
+schedule = curvature_schedule(p.c_start, p.c_stop, p.c_step, +1)
+coupling = CouplingSettings(unbalanced_tolerance=p.unbalanced_tolerance, move_tolerance=p.move_tolerance,
+                            max_rounds=p.max_rounds, max_dem_steps=p.max_dem_steps)
+# an interface still creeping after max_time_steps is recorded as not converged (run files' /steps/converged)
+settings = SolverSettings(trapping=scene.trapping, max_time_steps=p.max_time_steps)
+variants = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings)
+
+# What happened, and where the time went
+experiment.report(variants, scene, L, p.r_min)
+for path in experiment.figures(variants, schedule, p.out, scene, L):
+    print(f"figure: {path}")

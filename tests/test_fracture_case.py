@@ -1,0 +1,72 @@
+"""The headline case's smoke setting, run as users run it: ``yade -x cases/fracture.py``, in a subprocess.
+
+Asserts the report's outcome (PHYSICS.md, "Dynamic coupled model"): with
+fixed grains the gas stays near the pores it was put in; with movable
+grains at r_min = 1 micrometre (gas pressure far above the 10 kPa
+confining stress) a pathway opens by grain displacement and the gas reaches
+further.  Also: the fixed variant never stepped the DEM, the run files say
+which effects were on, and two runs give identical files (issue 5, hard
+case 10).
+"""
+import os
+import shutil
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.yade
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table
+TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
+
+
+def run_smoke(workdir):
+    if shutil.which("yade") is None:
+        pytest.skip("yade is not installed (docker/install.sh installs it)")
+    env = dict(os.environ, YADE_BATCH=f"{REPO}/cases/fracture.table:{SMOKE_LINE}", OMP_NUM_THREADS="1")
+    done = subprocess.run(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=workdir, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return done.stdout, os.path.join(workdir, "runs", "fracture-smoke")
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    return run_smoke(tmp_path_factory.mktemp("fracture"))
+
+
+def test_fixed_grains_hold_the_gas_movable_grains_open_a_path(smoke):
+    out, _ = smoke
+    assert "check: fixed grains keep the gas near its start (reach grew < 2.0 r_min): yes" in out, out
+    assert "check: movable grains take the gas further (> 2.0 r_min beyond fixed): yes" in out, out
+    assert "outcome: fracturing" in out, out
+
+
+def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
+    _, folder = smoke
+    with h5py.File(os.path.join(folder, "fixed.h5"), "r") as fixed, \
+            h5py.File(os.path.join(folder, "movable.h5"), "r") as movable:
+        assert "dem" not in fixed.attrs["effects"] and "dem_steps" not in fixed["steps"]
+        assert np.all(fixed["steps/centres"][...] == fixed["steps/centres"][0]), "fixed grains moved"
+        assert "dem" in movable.attrs["effects"] and "cohesion" in movable.attrs["effects"]
+        assert movable["steps/dem_steps"][...].sum() > 0
+        assert np.isfinite(movable["steps/centres"][...]).all()
+        sw = movable["steps/water_saturation"][...]
+        assert ((0 <= sw) & (sw <= 1)).all()
+    for figure in ("capillary_curves.png", "gas_configurations.png"):
+        assert os.path.getsize(os.path.join(folder, figure)) > 10_000
+
+
+def test_two_runs_give_identical_files(smoke, tmp_path):
+    _, first = smoke
+    _, second = run_smoke(tmp_path)
+    for name in ("fixed.h5", "movable.h5"):
+        with h5py.File(os.path.join(first, name), "r") as a, h5py.File(os.path.join(second, name), "r") as b:
+            for group in ("steps", "fields"):
+                assert set(a[group]) == set(b[group])
+                for key in a[group]:
+                    if not key.endswith(TIMINGS):
+                        assert np.array_equal(a[group][key][...], b[group][key][...]), f"{name} {group}/{key}"

@@ -1,0 +1,175 @@
+"""The coupled DEM-LSMPQS step (report section 4), as an lsmpqs grain model.
+
+``DemGrains.settle`` follows the protocol of ``lsmpqs.grains``: called with
+the interface at rest at curvature C, it repeats
+
+1. per-grain fluid forces from the interface (``lsmpqs.forces``), per unit
+   depth, times the layer depth -> newtons, applied with
+   ``O.forces.setPermF`` (out-of-plane components zero: unbalancedForce
+   counts them although blockedDOFs ignore them);
+2. the DEM, in chunks, until the unbalanced force is below
+   ``unbalanced_tolerance`` and the wall stresses hold (changed by less than
+   ``stress_tolerance`` over the last chunk); or until some grain has moved
+   ``round_displacement`` since the round began, so that the interface
+   follows the grains in steps it can track (gas pressure above the
+   confining stress keeps pushing grains: a fracture opens round by round);
+   or until ``max_dem_steps`` (reported in the step's ``dem_capped``);
+3. the grain positions back to lsmpqs, psi rebuilt, the interface
+   re-equilibrated at the same C,
+
+until no grain moved more than ``move_tolerance`` (in units of the smallest
+radius) in a round, or after ``max_rounds`` rounds.
+
+Units: lsmpqs works in ``length_unit`` metres (the cases use r_min), YADE in
+metres.  A 2D force per unit depth is scale-free in this convention
+(gamma times a function of the geometry), so forces per depth in N/m come
+straight from lsmpqs with Pc = gamma C, C in 1/length_unit.
+"""
+from dataclasses import dataclass
+import math
+import time
+
+import numpy as np
+
+from lsmpqs.forces import grain_forces
+from lsmpqs.grains import GrainStep, combine
+
+from .build import O, layer, utils
+from .prepare import check_blowup, positions, wall_stresses
+
+
+@dataclass(frozen=True)
+class CouplingSettings:
+    """Tolerances of the coupled step (module docstring).
+
+    Parameters
+    ----------
+    unbalanced_tolerance : float
+        DEM equilibrium: ``utils.unbalancedForce()`` below this.
+    stress_tolerance : float
+        ...and the wall stresses changed by less than this fraction over the last chunk.
+    round_displacement : float
+        A round ends once a grain has moved this far (smallest DEM grain radii).
+    chunk : int
+        DEM steps between equilibrium checks.
+    max_dem_steps : int
+        DEM steps allowed per round before the round is reported as capped.
+    move_tolerance : float
+        Grains and interface have stopped changing when no grain moved more
+        than this, in smallest DEM grain radii, during one round.
+    max_rounds : int
+        DEM / interface rounds allowed per curvature step.
+    """
+
+    unbalanced_tolerance: float = 0.01
+    stress_tolerance: float = 0.01
+    round_displacement: float = 0.5
+    chunk: int = 2000
+    max_dem_steps: int = 100_000
+    move_tolerance: float = 0.02
+    max_rounds: int = 4
+
+    def __post_init__(self):
+        for name in ("unbalanced_tolerance", "stress_tolerance", "round_displacement", "move_tolerance"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        for name in ("chunk", "max_dem_steps", "max_rounds"):
+            if not getattr(self, name) >= 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+
+
+class DemGrains:
+    """Grains moved by YADE to mechanical equilibrium under the fluid forces.
+
+    Parameters
+    ----------
+    scene : lsmpqs.scene.Scene
+        Mobility 'dem'; its ``gamma``, ``contact_angle`` (degrees) and the
+        ``gas_pressure`` / ``surface_tension`` switches set the forces.
+    length_unit : float
+        Metres per lsmpqs length unit.
+    settings : CouplingSettings
+    """
+
+    name = "dem"
+
+    def __init__(self, scene, length_unit, settings=CouplingSettings()):
+        if scene.mobility != "dem":
+            raise ValueError(f"DemGrains needs a scene with mobility 'dem', got {scene.mobility!r}")
+        self.scene = scene
+        self.length_unit = float(length_unit)
+        self.settings = settings
+        self.layer = layer()
+        self.r_min = min(O.bodies[i].shape.radius for i in self.layer.grain_ids) / self.length_unit
+
+    def forces(self, solver, curvature):
+        s = self.scene
+        return grain_forces(solver.phi, solver.grid, solver.packing, pc=s.gamma * curvature, gamma=s.gamma,
+                            contact_angle=math.radians(s.contact_angle), gas_pressure=s.gas_pressure,
+                            surface_tension=s.surface_tension)
+
+    def settle(self, solver, curvature, record):
+        cfg = self.settings
+        start = solver.packing.centres.copy()
+        forces_seconds = motion_seconds = 0.0
+        dem_steps, capped, rounds = 0, False, 0
+        while True:
+            tick = time.perf_counter()
+            forces = self.forces(solver, curvature)
+            forces_seconds += time.perf_counter() - tick
+            if rounds == cfg.max_rounds:
+                break
+            rounds += 1
+            tick = time.perf_counter()
+            self._apply(forces.total)
+            steps, hit_cap = self._run_round()
+            dem_steps += steps
+            capped |= hit_cap
+            centres = positions(self.layer.grain_ids) / self.length_unit
+            motion_seconds += time.perf_counter() - tick
+            moved = np.linalg.norm(centres - solver.packing.centres, axis=1) / self.r_min
+            if moved.max() < cfg.move_tolerance:
+                break
+            solver.move_grains(centres)
+            record = combine(record, solver.equilibrate(curvature))
+        stresses = wall_stresses(self.layer.depth)
+        displacement = np.linalg.norm(solver.packing.centres - start, axis=1) / self.r_min
+        extras = {"dem_steps": int(dem_steps), "dem_capped": bool(capped), "rounds": int(rounds),
+                  "max_displacement": float(displacement.max()), "median_displacement": float(np.median(displacement)),
+                  "sigma_v": float(stresses["sigma_v"]), "sigma_h": float(stresses["sigma_h"])}
+        return record, GrainStep(solver.packing.centres.copy(), forces.total, forces.gas_fraction,
+                                 int((displacement > cfg.move_tolerance).sum()), forces_seconds, motion_seconds,
+                                 extras)
+
+    def _apply(self, forces_per_depth):
+        """Permanent forces in newtons on every grain (2D force per depth times the layer depth)."""
+        depth = self.layer.depth
+        for body, (fx, fy) in zip(self.layer.grain_ids, forces_per_depth.tolist()):
+            O.forces.setPermF(body, (fx * depth, fy * depth, 0.0))
+
+    def _run_round(self):
+        """DEM steps until equilibrium, the round's displacement or the cap; returns (steps, cap reached)."""
+        cfg = self.settings
+        ids = self.layer.grain_ids
+        start = positions(ids)
+        limit = cfg.round_displacement * self.r_min * self.length_unit
+        stresses = self._stresses()
+        taken = 0
+        while taken < cfg.max_dem_steps:
+            O.run(cfg.chunk, True)
+            taken += cfg.chunk
+            check_blowup(self.layer)
+            previous, stresses = stresses, self._stresses()
+            steady = np.all(np.abs(stresses - previous) <= cfg.stress_tolerance * np.abs(previous).max())
+            if utils.unbalancedForce() < cfg.unbalanced_tolerance and steady:  # NaN (no contacts) fails
+                return taken, False
+            if np.linalg.norm(positions(ids) - start, axis=1).max() > limit:
+                return taken, False
+        return taken, True
+
+    def _stresses(self):
+        s = wall_stresses(self.layer.depth)
+        return np.array([s["sigma_v"], s["sigma_h"]])
+
+    def to_json(self):
+        return self.scene.to_json()
