@@ -30,9 +30,12 @@ part inside the box.
 A gap narrower than ``CONTACT_TOLERANCE`` times the smaller radius is a
 contact (touching grains, or touching up to rounding), not a throat; no grid
 resolves it, and it should not make a packing with contacts warn.  A gap
-narrower than ``MIN_THROAT_SPACINGS`` node spacings is unresolved: about two
-nodes across a throat is the least that places its meniscus at all (the
-throat tests use 8 across the gap for 2 % entry curvatures).
+narrower than ``MIN_THROAT_SPACINGS`` = 2 node spacings is unresolved: its
+entry curvature (2/gap for a 2D throat or a slit) lies above 1/spacing, the
+largest curvature the grid holds (the curvature kernel clamps kappa there),
+so gas crosses it at 1.2-2/spacing instead, or never, depending on where the
+nodes fall (tests/test_stability.py).  Accurate entry curvatures need more:
+the throat tests use 8 spacings across the gap for 2 %.
 """
 from dataclasses import dataclass
 import math
@@ -63,7 +66,7 @@ class Throat:
 
     first: int
     second: int
-    mirror: str
+    mirror: str   # or None
     gap: float
     middle: np.ndarray
 
@@ -161,11 +164,11 @@ def check_resolution(solver):
     if throats:
         narrowest = throats[0]
         needed = math.ceil(10.0 * MIN_THROAT_SPACINGS * packing.radii.min() / narrowest.gap - 1e-6) / 10.0
-        count = f"{len(throats)} throats are" if len(throats) > 1 else "a throat is"
+        count, them = (f"{len(throats)} throats are", "them") if len(throats) > 1 else ("a throat is", "it")
         warnings.warn(
             f"{count} narrower than {MIN_THROAT_SPACINGS:g} node spacings ({MIN_THROAT_SPACINGS * grid.spacing:.3g}), "
             f"which the grid does not resolve: it holds no meniscus of curvature above about "
-            f"1/spacing = {1.0 / grid.spacing:.3g}, and gas may cross them from there on, below their entry "
+            f"1/spacing = {1.0 / grid.spacing:.3g}, and gas may cross {them} from there on, below the entry "
             f"curvature, or never, depending on where the nodes fall. "
             f"The narrowest, {narrowest.describe()}, is {narrowest.gap:.3g} wide "
             f"({narrowest.gap / grid.spacing:.2f} spacings); voxels_per_radius >= {needed:.3g} would resolve it "

@@ -1,0 +1,594 @@
+"""Hard cases for the solver (issue 5): contacts, unresolved throats, curvature jumps, long runs,
+trapped volumes, creeping menisci and degenerate input.
+
+Every test states the reason for its tolerance.  Cases the solver fails today
+are ``xfail(strict=True)``: they assert what the solver should do, so they
+turn into failures (XPASS) the day it does, and the marker can go.
+
+Grid limits used throughout: the curvature kernel clamps kappa at one per
+node spacing, so no meniscus of curvature above about 1/dx can be held.
+Schedules here stay at or below 2/dx, and "the grid's curvature range" is
+C <= 1/dx.
+"""
+from functools import lru_cache
+import warnings
+
+import numpy as np
+import pytest
+
+from lsmpqs import Packing, PackingError, PQSSolver, SolverSettings
+from lsmpqs.pqs import BUFFER
+from lsmpqs.resolution import ResolutionWarning, narrow_throats
+
+from geometries import (half_throat_2d, shifted, tangent_meniscus_apex, throat_2d,
+                        walled_throat_2d)
+from msp import drain_until_percolation, pore_volume, three_sphere_throat, water_volume
+import test_imbibition
+import test_trapping
+
+CAP = 30_000   # time steps per curvature: every converging case here needs < 8000; a stuck one fails fast
+
+
+def settings(**changes):
+    return SolverSettings(**{"max_time_steps": CAP, **changes})
+
+
+def node_x(solver):
+    """x of every node, broadcast to the grid shape."""
+    return np.broadcast_to(solver.grid.axis_coordinates(0)[(slice(None),) + (None,) * (solver.grid.dim - 1)],
+                           solver.grid.shape)
+
+
+def field_is_bounded(solver):
+    """phi finite and no larger than a grain's depth or the band's far value (one spacing of slack)."""
+    phi = solver.phi
+    bound = max(solver.packing.radii.max(), (solver.settings.band_width + BUFFER) * solver.grid.spacing)
+    return bool(np.isfinite(phi).all() and np.abs(phi).max() <= bound + solver.grid.spacing)
+
+
+def axis_apex(solver):
+    """x of the meniscus on the row y = 0 (the mirror plane of ``half_throat_2d``), by linear interpolation."""
+    x, dx = solver.grid.axis_coordinates(0), solver.grid.spacing
+    row = solver.phi[:, 0]
+    i = np.nonzero((row[:-1] < 0) & (row[1:] >= 0))[0][-1]
+    return x[i] + dx * row[i] / (row[i] - row[i + 1])
+
+
+def quiet_solver(*args, **kwargs):
+    """A solver built with ResolutionWarning turned into an error: the geometry must be resolved."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResolutionWarning)
+        return PQSSolver(*args, **kwargs)
+
+
+# --- 1. touching and slightly overlapping grains -------------------------------------------------
+
+CONTACT_VOXELS = 10                              # spacing 0.1 R
+CONTACT_SCHEDULE = (2.0, 5.0, 10.0, 15.0, 20.0)  # up to 2/dx, twice the grid's curvature range
+# Shifts of the disks, in spacings.  Unshifted, the contact point is a node (psi = 0: no pore).
+# (0.5, 0) and (0.3, 0) keep it on a node row but between two nodes, which then both lie in the pore
+# space (psi = -s^2 / 2R at a distance s from the contact), face to face across it: the worst case.
+# Off the rows, the nodes nearest the contact are in solid.
+SHIFTS = [(0.0, 0.0), (0.5, 0.0), (0.3, 0.0), (0.5, 0.5), (0.2, 0.37)]
+CONTACTS = {"touching": 0.0, "overlapping": -0.01}   # half_gap of throat_2d: overlap 0.02 R
+
+
+def contact_solver(kind, shift, trapping):
+    # throat_2d with half_gap <= 0: two disks in contact on the line x = 0, repeated by the mirror
+    # planes through their centres into a wall between inlet and outlet.  Shifted in y the disks
+    # still overlap their mirror images, so the wall stays closed.
+    packing = shifted(throat_2d(half_gap=CONTACTS[kind]), np.array(shift) / CONTACT_VOXELS)
+    return quiet_solver(packing, CONTACT_VOXELS, settings=settings(trapping=trapping)), packing.centres[0, 0]
+
+
+@pytest.mark.parametrize("trapping", [True, False], ids=["trapping", "no-trapping"])
+@pytest.mark.parametrize("shift", SHIFTS, ids=str)
+@pytest.mark.parametrize("kind", CONTACTS)
+def test_no_gas_crosses_a_contact(kind, shift, trapping):
+    """Gas never reaches a node beyond the contact (x > x_contact) at any C up to 2/dx.
+
+    No tolerance: one gas node beyond the line of contact is a leak.  Without
+    trapping the water is free to vanish, so the gas presses into the wedge
+    at the contact as far as the grid lets it.
+    """
+    solver, x_contact = contact_solver(kind, shift, trapping)
+    beyond = node_x(solver) > x_contact + 1e-9 * solver.grid.spacing
+    for C in CONTACT_SCHEDULE:
+        record = solver.equilibrate(C)
+        assert not record.percolated, f"gas crossed the {kind} contact at C = {record.curvature}"
+        assert not solver.gas()[beyond].any(), f"gas beyond the {kind} contact at C = {record.curvature}"
+        assert record.converged and field_is_bounded(solver)
+
+
+@pytest.mark.parametrize("kind", CONTACTS)
+def test_wedge_water_at_a_contact_does_not_depend_on_sub_voxel_shifts(kind):
+    """Water in the wedge in front of the contact is the same for every shift, at each C.
+
+    Trapping off, so the wedge drains as C rises (with trapping on it is cut
+    off from the outlet from the start: next test).  The water in front of
+    the contact (x < x_contact) is compared with the unshifted case at
+    C = 2 ... 5, menisci of radius 5 to 2 spacings.  Tolerance: one node
+    spacing of meniscus motion along its whole length (interface_area): the
+    level set places a contact line to within half a spacing of the grain,
+    in each of the two runs compared.  Measured: up to 0.52 of it.  At
+    C >= 1/dx (radius one spacing) the wedge water is the unresolved cusp and
+    does depend on the shift, by up to 0.016 (10 times this tolerance).
+    """
+    schedule = (2.0, 3.0, 4.0, 5.0)
+    reference = None
+    for shift in SHIFTS:
+        solver, x_contact = contact_solver(kind, shift, trapping=False)
+        front = node_x(solver) < x_contact
+        rows = []
+        for C in schedule:
+            record = solver.equilibrate(C)
+            assert record.converged
+            rows.append((water_volume(solver, front), record.interface_area))
+        if reference is None:
+            reference = rows
+            continue
+        dx = solver.grid.spacing
+        for C, (wedge, area), (wedge0, area0) in zip(schedule, rows, reference):
+            tol = dx * max(area, area0)
+            print(f"{kind} shift {shift}: C = {C:3.1f} wedge water {wedge:.5f} (unshifted {wedge0:.5f}), "
+                  f"difference {abs(wedge - wedge0):.5f} = {abs(wedge - wedge0) / tol:.2f} x tolerance")
+            assert abs(wedge - wedge0) <= tol
+
+
+@pytest.mark.xfail(strict=True, reason="a touching contact on a node row but between two nodes leaves both in "
+                   "the pore space (psi = -s^2/2R); water connects through them, so whether the water behind the "
+                   "contact is trapped depends on where the grid falls (lsmpqs.connectivity, lsmpqs.geometry)")
+def test_water_behind_a_touching_contact_is_trapped_for_every_shift():
+    """With trapping on, the water in front of a wall of touching disks has no way to the outlet.
+
+    It is trapped from the start (PQSSolver locks it before the first step),
+    so gas cannot enter and Sw stays 1 whatever the shift.  Tolerance: none
+    beyond rounding; a shift that opens the contact on the grid drains the
+    front half of the sample (Sw about 0.48 at C = 5).
+    """
+    for shift in SHIFTS:
+        solver, _ = contact_solver("touching", shift, trapping=True)
+        record = solver.equilibrate(5.0)
+        print(f"shift {shift}: Sw = {record.water_saturation:.4f}")
+        assert record.water_saturation == pytest.approx(1.0, abs=1e-9), f"shift {shift}"
+
+
+THROAT_VOXELS = 20      # h = 0.2 R is 4 spacings, the issue's "at least 4 voxels across the half-gap"
+THROAT_SHIFTS = [(0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.37, 0.81)]
+
+
+def test_entry_curvature_and_saturations_do_not_depend_on_sub_voxel_shifts():
+    """The throat's entry curvature, and the gas volume before entry, are the same for every shift.
+
+    ``walled_throat_2d`` (h = 0.2, entry 1/h = 5) shifted by fractions of a
+    spacing; (0, 0.5) puts the throat axis midway between two node rows.
+    Entry: first percolating C on 1 % steps; tolerance 2 % of 1/h, the
+    issue's (as in test_throat_2d), for every shift.  speed_tolerance 1e-3,
+    so that what is measured is the grid's sampling of the throat and not the
+    steady-state test, which stops a creeping meniscus early with the default
+    1e-2 and adds a step (test_creeping_meniscus_is_not_stopped_early).
+    Gas volume at C = 3, 4, 4.5, less the strip an x shift adds in front of
+    the grains: tolerance one node spacing of meniscus motion along the
+    interface (see the wedge test above).
+    """
+    half_gap = 0.2
+    schedule = [3.0, 4.0, 4.5] + list(np.round(np.arange(4.9, 5.201, 0.05), 4))
+    base = walled_throat_2d(half_gap=half_gap)
+    height = base.box[1, 1] - base.box[0, 1]
+    reference = None
+    for shift in THROAT_SHIFTS:
+        offset = np.array(shift) / THROAT_VOXELS
+        solver = quiet_solver(shifted(base, offset), THROAT_VOXELS, settings=settings(speed_tolerance=1e-3))
+        records, C_entry = drain_until_percolation(solver, schedule)
+        assert all(r.converged for r in records)
+        # water saturation before entry -> gas volume, less the strip of width offset_x at the inlet
+        pore = pore_volume(solver)
+        gas = [(1.0 - r.water_saturation) * pore - offset[0] * height for r in records[:3]]
+        areas = [r.interface_area for r in records[:3]]
+        assert C_entry is not None, f"shift {shift}: no entry up to C = {schedule[-1]}"
+        print(f"shift {shift}: entry C = {C_entry} ({C_entry * half_gap:.3f} / h); gas volume at C = 3, 4, 4.5: "
+              f"{np.round(gas, 5).tolist()}")
+        assert abs(C_entry * half_gap - 1.0) <= 0.02 * (1 + 1e-9)
+        if reference is None:
+            reference = gas, areas
+            continue
+        dx = solver.grid.spacing
+        ratios = [abs(g - g0) / (dx * max(a, a0)) for g, g0, a, a0 in zip(gas, reference[0], areas, reference[1])]
+        print(f"  gas volume differences from the unshifted case: {np.round(ratios, 2).tolist()} x tolerance")
+        assert max(ratios) <= 1.0
+
+
+# --- 2. throats narrower than two node spacings --------------------------------------------------
+
+NARROW_HALF_GAP = 0.02   # half_throat_2d: gap 0.04 to the mirror image, 0.8 spacings at 20 voxels per radius
+
+
+def narrow_solver():
+    with pytest.warns(ResolutionWarning) as caught:
+        solver = PQSSolver(half_throat_2d(half_gap=NARROW_HALF_GAP), THROAT_VOXELS, settings=settings())
+    return solver, str(caught[0].message)
+
+
+def test_narrow_throat_warns_and_names_the_voxels_per_radius_that_resolve_it():
+    _, message = narrow_solver()
+    print(message)
+    assert "narrower than 2 node spacings" in message
+    assert "between grain 0 and the mirror image of grain 0 across face y-" in message
+    assert "(0.80 spacings)" in message
+    # 2 spacings across a gap of 0.04 R: spacing 0.02 R, 50 voxels per radius
+    assert "voxels_per_radius >= 50 would resolve it (now 20)" in message
+    quiet_solver(half_throat_2d(half_gap=NARROW_HALF_GAP), 50)
+
+
+@pytest.mark.parametrize("packing, voxels", [
+    (throat_2d(), 20), (throat_2d(1.0, 1.5), 20), (half_throat_2d(), 20), (walled_throat_2d(), 20),
+    (Packing(test_trapping.CENTRES, test_trapping.RADII, test_trapping.BOX), test_trapping.VOXELS),
+    (Packing(test_imbibition.CENTRES, test_imbibition.RADII, test_imbibition.BOX), test_imbibition.VOXELS),
+    (three_sphere_throat(1.0, 0.2, 10), 10), (three_sphere_throat(1.0, 0.2, 150 / 11), 150 / 11),
+    (three_sphere_throat(1.0, 0.0, 15), 15), (three_sphere_throat(1.0, 0.0, 11), 11),
+], ids=["throat", "unequal-throat", "half-throat", "walled-throat", "trapping-ring", "imbibition",
+        "3-spheres-gap-10", "3-spheres-gap-13.6", "3-spheres-touching-15", "3-spheres-touching-11"])
+def test_the_other_tests_geometries_do_not_warn(packing, voxels):
+    # their narrowest gaps: 2 spacings (3 spheres, gap 0.2 R at 10 voxels) up to 8; contacts; overlaps
+    quiet_solver(packing, voxels)
+
+
+BOX_2D = [[-5.0, -5.0], [5.0, 5.0]]
+CLOSED_2D = ("y-", "y+")   # x- and x+ are the reservoirs
+
+
+@pytest.mark.parametrize("centres, radii, box, expected", [
+    ([[-1.0, 0.0], [1.0, 0.0]], [1.0, 1.0], BOX_2D, 0),                     # touching
+    ([[-1.0, 0.0], [0.95, 0.0]], [1.0, 1.0], BOX_2D, 0),                    # overlapping
+    ([[-1.0, 0.0], [1.0 + 1e-9, 0.0]], [1.0, 1.0], BOX_2D, 0),              # touching up to rounding
+    ([[-1.0, 0.0], [1.2, 0.0]], [1.0, 1.0], BOX_2D, 0),                     # gap of exactly 2 spacings
+    ([[-1.0, 0.0], [1.19, 0.0]], [1.0, 1.0], BOX_2D, 1),                    # 1.9 spacings
+    ([[-1.0, 0.0], [1.09, 0.0], [0.045, 0.0]], [1.0, 1.0, 0.3], BOX_2D, 0),  # a third grain fills the gap
+    ([[0.0, -3.95]], [1.0], BOX_2D, 1),                  # 0.05 from the mirror plane y = -5: gap 0.1 to its image
+    ([[-3.95, 0.0]], [1.0], BOX_2D, 0),                  # the same against the inlet face: a reservoir, no mirror
+    ([[0.0, -5.0], [0.0, -2.95]], [1.0, 1.0], BOX_2D, 1),   # centre on a face, gap 0.05 to a neighbour
+    ([[0.0, 0.0, 0.0], [2.15, 0.0, 0.0]], [1.0, 1.0], [[-5.0] * 3, [5.0] * 3], 1),  # 3D pair, 1.5 spacings
+], ids=["touching", "overlapping", "rounding", "two-spacings", "1.9-spacings", "third-grain", "mirror",
+        "inlet-face", "centre-on-face", "3D"])
+def test_what_counts_as_a_narrow_throat(centres, radii, box, expected):
+    """Gaps 0 < gap < 2 spacings (spacing 0.1 here), between grains or a grain and a mirror image."""
+    packing = Packing(centres, radii, box)
+    closed = CLOSED_2D if packing.dim == 2 else ("y-", "y+", "z-", "z+")
+    throats = narrow_throats(packing, 0.1, closed)
+    print([(t.describe(), round(t.gap, 4)) for t in throats])
+    assert len(throats) == expected
+
+
+def test_no_invasion_through_an_unresolved_throat_within_the_grids_curvature_range():
+    """Entry 1/h = 50 lies beyond what the grid holds (1/dx = 20): up to C = 1/dx the gas must stay out.
+
+    No tolerance: any percolation below 1/h is spurious.
+    """
+    solver, _ = narrow_solver()
+    for C in (5.0, 10.0, 15.0, 20.0):
+        record = solver.equilibrate(C)
+        assert record.converged and not record.percolated, f"gas crossed the unresolved throat at C = {C}"
+
+
+@pytest.mark.xfail(strict=True, reason="no meniscus of curvature above 1/dx is held (the curvature kernel clamps "
+                   "kappa at one per spacing): gas crosses an unresolved throat at 1.2-2/dx, below its entry 1/h; "
+                   "this is what the ResolutionWarning says")
+def test_unresolved_throat_holds_the_gas_up_to_its_entry_curvature():
+    """Measured: h = 0.02, dx = 0.05 percolates at C = 30 (entry 50); h = 0.025 at 23-24, h = 0.01 at 35-40."""
+    solver, _ = narrow_solver()
+    for C in (20.0, 25.0, 30.0, 35.0, 40.0, 45.0):
+        record = solver.equilibrate(C)
+        print(f"C = {C}: percolated {record.percolated}")
+        assert not record.percolated, f"gas crossed the unresolved throat at C = {C} < 1/h = {1 / NARROW_HALF_GAP:g}"
+
+
+# --- 3. a large curvature jump -------------------------------------------------------------------
+
+JUMP_TOP = 2 * 6.7        # twice test_imbibition's highest entry curvature; 0.67/dx
+JUMP_STEPS = np.arange(0.5, JUMP_TOP + 1e-9, 0.25)
+
+
+def imbibition_packing():
+    return Packing(test_imbibition.CENTRES, test_imbibition.RADII, test_imbibition.BOX)
+
+
+@lru_cache(maxsize=None)   # shared by both parametrizations
+def drained_in_small_steps():
+    solver = quiet_solver(imbibition_packing(), test_imbibition.VOXELS, settings=settings(trapping=False))
+    for C in JUMP_STEPS:
+        record = solver.equilibrate(C)
+        assert record.converged and field_is_bounded(solver)
+    return record
+
+
+@pytest.mark.parametrize("morphological_start", [True, False], ids=["morphological-start", "level-set-only"])
+def test_one_large_curvature_jump_ends_where_many_small_steps_end(morphological_start):
+    """From the initial state straight to twice the highest entry curvature, in one step.
+
+    Geometry of test_imbibition (two throats in series, entries 5 and 6.7;
+    percolation at about 6.5): the jump goes to C = 13.4 = 0.67/dx.  phi must
+    stay finite and bounded; the end state must match drainage in steps of
+    0.25 from C = 0.5 (with the default morphological start).  Trapping off:
+    with trapping, water cut off while the gas sweeps through keeps the volume
+    it had when cut off, which depends on the path (a physical difference,
+    not a numerical one).  Tolerance: one node spacing of meniscus motion
+    along the end state's interface.  Measured: 1e-5 in Sw, tolerance 1.2e-3.
+    """
+    jump = quiet_solver(imbibition_packing(), test_imbibition.VOXELS,
+                        settings=settings(trapping=False, morphological_start=morphological_start))
+    record = jump.equilibrate(JUMP_TOP)
+    assert record.converged and record.percolated and field_is_bounded(jump)
+    reference = drained_in_small_steps()
+    tol = jump.grid.spacing * max(record.interface_area, reference.interface_area) / pore_volume(jump)
+    print(f"Sw after one jump {record.water_saturation:.5f} ({record.time_steps} time steps), after "
+          f"{len(JUMP_STEPS)} steps {reference.water_saturation:.5f}; tolerance {tol:.5f}")
+    assert abs(record.water_saturation - reference.water_saturation) <= tol
+
+
+def test_a_large_jump_with_trapping_keeps_phi_bounded():
+    solver = quiet_solver(imbibition_packing(), test_imbibition.VOXELS, settings=settings())
+    for C in (0.5, 13.4, 20.0):   # below every entry, far beyond percolation, then to 1/dx
+        record = solver.equilibrate(C)
+        assert record.converged and field_is_bounded(solver)
+    assert record.percolated
+
+
+# --- 5. a long run -------------------------------------------------------------------------------
+
+def gradient_deviation_near_interface(solver):
+    """Largest | |grad phi| - 1 | at nodes within a spacing of the interface and more than one from a grain.
+
+    Central differences, with the mirror plane y = 0 of ``half_throat_2d``
+    and the closed face y+ mirrored; the inlet and outlet planes are left out.
+    """
+    dx = solver.grid.spacing
+    phi = np.pad(solver.phi, ((0, 0), (1, 1)), mode="reflect")
+    gx = np.gradient(phi, dx, axis=0)[:, 1:-1]
+    gy = (phi[:, 2:] - phi[:, :-2]) / (2 * dx)
+    near = (np.abs(solver.phi) < dx) & (solver.psi < -dx)
+    near[0] = near[-1] = False
+    return float(np.max(np.abs(np.hypot(gx, gy)[near] - 1.0))) if near.any() else 0.0
+
+
+def test_long_run_keeps_phi_a_distance_and_the_interface_at_rest():
+    """271 curvature steps and 100 re-equilibrations at one C, on a 31 x 13 grid.
+
+    half_throat_2d (h = 0.2) at 10 voxels per radius: 250 steps of 0.01 from
+    C = 2 to 4.5 (the apex creeps 0.016 spacing per step, 3.9 in all), then
+    ten round trips 4.5 -> 2 -> 4.5 (3.9 spacings each way, in one step), then
+    C = 4.5 a hundred times more.
+
+    |grad phi| within [0.5, 1.5] at every step, at nodes within a spacing of
+    the interface and more than one from a grain: the solver reinitialises
+    when the mean deviation has grown by 0.1 (GRADIENT_TOLERANCE); single
+    nodes at a meniscus of radius 2 spacings deviate more under central
+    differences; at 0.5 the band (5 spacings of phi) would span 3 to 10
+    spacings.  Measured: up to 0.33.
+    Drift at fixed C: the apex (on the axis) may settle by a quarter spacing
+    (the throat tests' accuracy of the apex), measured 0.03; over the last 50
+    re-equilibrations it must not move by more than 0.01 spacing: no drift
+    accumulating from repeated reinitialisation.  The final apex lies within a
+    quarter spacing of the analytic circle of radius 1/C tangent to the disk.
+    """
+    solver = quiet_solver(half_throat_2d(half_gap=0.2), 10, settings=settings())
+    dx = solver.grid.spacing
+    schedule = list(np.round(np.arange(2.0, 4.5, 0.01), 4)) + [4.5] + [2.0, 4.5] * 10
+    worst = 0.0
+    for C in schedule:
+        record = solver.equilibrate(C)
+        assert record.converged, f"C = {C} did not converge"
+        worst = max(worst, gradient_deviation_near_interface(solver))
+    assert worst <= 0.5
+    start = axis_apex(solver)
+    expected = tangent_meniscus_apex(1.0, 0.2, 4.5)
+    assert abs(start - expected) <= 0.25 * dx
+    drift = []
+    for _ in range(100):
+        record = solver.equilibrate(4.5)
+        assert record.converged
+        worst = max(worst, gradient_deviation_near_interface(solver))
+        drift.append((axis_apex(solver) - start) / dx)
+    print(f"{len(schedule)} steps: largest | |grad phi| - 1 | {worst:.3f}; apex {start:.4f} (analytic {expected:.4f}); "
+          f"drift over 100 re-equilibrations at C = 4.5: up to {max(map(abs, drift)):.4f} spacings, "
+          f"{max(drift[50:]) - min(drift[50:]):.4f} over the last 50")
+    assert worst <= 0.5
+    assert max(map(abs, drift)) <= 0.25
+    assert max(drift[50:]) - min(drift[50:]) <= 0.01
+    assert abs(axis_apex(solver) - expected) <= 0.25 * dx
+
+
+# --- 6. trapped water through later drainage -----------------------------------------------------
+
+def test_trapped_pocket_keeps_its_volume_through_later_drainage():
+    """The ring pocket of test_trapping, trapped at C = 1, drained on to C = 16 (0.8/dx) in steps of 0.5.
+
+    Beyond C = 13.3 the pocket's side gaps would drain too if its water were
+    not trapped.  Tolerance: test_trapping's, one node spacing of interface
+    motion across each of the pocket's three openings; checked at every step.
+    Measured: no change at all (the lock holds phi where it was).
+    """
+    cached, interior, pocket_pore, rows = test_trapping.drain(trapping=True)
+    solver, _ = test_trapping.make_solver(trapping=True)
+    solver.restore(cached.state())    # continue from the shared run without changing it
+    tol = test_trapping.volume_tolerance(solver)
+    trapped_at = next(i for i, (*_, locked) in enumerate(rows) if locked)
+    volume = rows[trapped_at][2]
+    history = [(C, V) for C, _, V, _ in rows[trapped_at:]]
+    for C in np.arange(8.5, 16.01, 0.5):
+        record = solver.equilibrate(C)
+        assert record.converged
+        assert np.all(solver.water_lock[interior & (solver.psi < 0)] > -np.inf), f"pocket unlocked at C = {C}"
+        history.append((C, water_volume(solver, interior)))
+    print(f"pocket trapped at C = {rows[trapped_at][0]} with {volume:.5f} (pore {pocket_pore:.5f}), "
+          f"tolerance {tol:.5f}; largest change {max(abs(V - volume) for _, V in history):.2e}")
+    for C, V in history:
+        assert abs(V - volume) <= tol, f"trapped pocket water changed by {V - volume:+.5f} at C = {C}"
+
+
+def test_trapped_wedges_keep_their_volume_through_later_drainage():
+    """Water trapped with a free meniscus: the corners of test_imbibition's pore body.
+
+    Drainage from C = 0.5 to 13.4 in steps of 0.25; wedges are cut off when the
+    gas enters the body (C about 5) and when it sweeps through to the outlet.
+    At every step, the water in the nodes locked by the previous step must
+    keep its volume.  Tolerance: one node spacing of motion along the whole
+    gas/water interface (an upper bound on the trapped menisci's share).
+    Measured: no change at all.
+    """
+    solver = quiet_solver(imbibition_packing(), test_imbibition.VOXELS, settings=settings())
+    locked, trapped, largest = None, 0.0, 0.0
+    for C in np.arange(0.5, 13.41, 0.25):
+        record = solver.equilibrate(C)
+        assert record.converged
+        if locked is not None and locked.any():
+            change = water_volume(solver, locked) - trapped
+            largest = max(largest, abs(change))
+            assert abs(change) <= solver.grid.spacing * record.interface_area, \
+                f"trapped water changed by {change:+.5f} at C = {C:g}"
+        locked = solver.water_lock > -np.inf
+        trapped = water_volume(solver, locked)
+    print(f"trapped water at the end {trapped:.5f} in {int(locked.sum())} nodes; largest change {largest:.2e}")
+    assert locked.sum() > 20, "the geometry no longer traps water in the pore body's corners"
+
+
+# --- 7. a meniscus creeping just above its entry curvature ---------------------------------------
+
+CREEP_STEPS = np.round(np.arange(0.97, 1.0501, 0.005), 4)   # multiples of 1/h: 0.5 % steps
+
+
+def creep_entry(packing, **changes):
+    solver = quiet_solver(packing, THROAT_VOXELS, settings=settings(**changes))
+    records, C_entry = drain_until_percolation(solver, CREEP_STEPS / 0.2)
+    assert all(r.converged for r in records)
+    return None if C_entry is None else round(C_entry * 0.2, 4)
+
+
+def test_creeping_meniscus_enters_at_the_first_step_above_one_over_h():
+    """throat_2d, h = 0.2 = 4 spacings, default settings: the entry is 1.005/h, the first step above 1/h.
+
+    Tolerance: none (the 0.5 % resolution of the schedule).
+    """
+    found = creep_entry(throat_2d(half_gap=0.2))
+    print(f"entry at {found} / h")
+    assert found == 1.005
+
+
+@pytest.mark.xfail(strict=True, reason="the steady-state test (speed_tolerance 1e-2) takes a meniscus creeping "
+                   "through a throat just above its entry for one at rest: the entry comes 2 steps (1 %) late "
+                   "where the level set, not the morphological start, has to carry the meniscus through")
+def test_creeping_meniscus_is_not_stopped_early():
+    """The same throat with its axis midway between two node rows (walled_throat_2d shifted by dx/2).
+
+    There no ball of radius h fits on the grid, so the level set decides the
+    entry (as in every 3D throat, where the balls need more than MS-P).
+    Reference: speed_tolerance 1e-3 (1e-4 gives the same).  The default
+    settings must find the entry no later than one 0.5 % step after it.
+    Measured: 1.025/h against 1.015/h.
+    """
+    packing = shifted(walled_throat_2d(half_gap=0.2), [0.0, 0.5 / THROAT_VOXELS])
+    reference = creep_entry(packing, speed_tolerance=1e-3)
+    found = creep_entry(packing)
+    print(f"entry at {found} / h with the default speed tolerance, {reference} / h with 1e-3")
+    assert reference is not None and found is not None and found <= reference + 0.005 + 1e-9
+
+
+# --- 9. degenerate input -------------------------------------------------------------------------
+
+def test_one_grain_clear_of_every_face():
+    """One disk (radius 0.8) in the middle of a 4 x 2 box: no grain touches the inlet.
+
+    At the first step the gas must fill the open space in front of the disk
+    (a flat front enters at any C > 0); then gas crosses between the disk and
+    its mirror images (half-gap 0.2 = 4 spacings, entry 1/h = 5) within the
+    issue's 2 %.  Water left in front of the disk: at most a sliver of one
+    node spacing along the box height.  (The box is a whole number of
+    spacings: otherwise the last node plane, the mirror, moves and widens a
+    throat.)
+    """
+    packing = Packing([[2.0, 1.0]], [0.8], [[0.0, 0.0], [4.0, 2.0]])
+    solver = quiet_solver(packing, 16, settings=settings())
+    dx = solver.grid.spacing
+    front = node_x(solver) < 2.0 - 0.8 - dx
+    first = solver.equilibrate(1.0)
+    left = water_volume(solver, front)
+    print(f"C = 1: water left in front of the disk {left:.5f}")
+    assert first.converged and not first.percolated and left <= dx * 2.0
+    records, C_entry = drain_until_percolation(solver, [2.0, 4.0, 4.8, 4.9, 4.95, 5.0, 5.05, 5.1, 5.2])
+    print(f"entry at C = {C_entry}, 1/h = 5")
+    assert all(r.converged for r in records)
+    assert C_entry is not None and abs(C_entry * 0.2 - 1.0) <= 0.02 * (1 + 1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="the first drainage step's morphological jump adds balls of radius 1/C only "
+                   "where they fit; water between the inlet face and the grains that they miss is cut off from "
+                   "the outlet and trapped before the flat inlet front (curvature 0) can sweep it "
+                   "(PQSSolver.equilibrate / lsmpqs.morphology)")
+def test_first_step_does_not_trap_water_between_the_inlet_and_the_grains():
+    """walled_throat_2d with h = 0.5 at C = 1: 0.5 between the inlet and the disks, less than a ball of radius 1.
+
+    The morphological start is documented as an accelerator: the state it
+    reaches must be the level set's.  Tolerance: one node spacing of
+    meniscus motion along the interface.  Measured: Sw 0.691 with it,
+    0.568 without (136 nodes of water locked in front of the disks).
+    """
+    packing = walled_throat_2d(half_gap=0.5)
+    with_start = quiet_solver(packing, 10, settings=settings())
+    without = quiet_solver(packing, 10, settings=settings(morphological_start=False))
+    a, b = with_start.equilibrate(1.0), without.equilibrate(1.0)
+    tol = with_start.grid.spacing * max(a.interface_area, b.interface_area) / pore_volume(with_start)
+    print(f"Sw {a.water_saturation:.4f} with the morphological start, {b.water_saturation:.4f} without; "
+          f"tolerance {tol:.4f}")
+    assert abs(a.water_saturation - b.water_saturation) <= tol
+
+
+def blocked(face):
+    """A 4 x 2 box whose ``face`` ('x-' or 'x+') lies wholly inside a disk of radius 1.2, and one free disk."""
+    x = 0.0 if face == "x-" else 4.0
+    return Packing([[x, 1.0], [2.0, 1.0]], [1.2, 0.5], [[0.0, 0.0], [4.0, 2.0]])
+
+
+def test_inlet_face_covered_by_grains_is_reported_and_no_gas_enters():
+    with pytest.warns(ResolutionWarning, match="the inlet face x- is covered by grains.*gas cannot enter"):
+        solver = PQSSolver(blocked("x-"), 10, settings=settings())
+    for C in (1.0, 5.0, 10.0):
+        record = solver.equilibrate(C)
+        assert record.converged and not record.percolated and field_is_bounded(solver)
+        assert record.water_saturation == 1.0 and not solver.gas().any()
+
+
+@pytest.mark.parametrize("trapping", [True, False], ids=["trapping", "no-trapping"])
+def test_outlet_face_covered_by_grains_is_reported(trapping):
+    """With trapping the water has no exit: it is trapped from the start, and Sw stays 1.
+
+    Without trapping, water is free to vanish and the gas drains the sample
+    as if the outlet were open (what the warning says).
+    """
+    with pytest.warns(ResolutionWarning, match="the outlet face x\\+ is covered by grains.*water cannot leave"):
+        solver = PQSSolver(blocked("x+"), 10, settings=settings(trapping=trapping))
+    for C in (1.0, 5.0):
+        record = solver.equilibrate(C)
+        assert record.converged and field_is_bounded(solver)
+        print(f"trapping {trapping}: C = {C}, Sw = {record.water_saturation:.4f}")
+        if trapping:
+            assert record.water_saturation == 1.0
+    if not trapping:
+        assert record.water_saturation < 0.5
+
+
+@pytest.mark.parametrize("centres, radii, box", [
+    ([[0.0, 0.0], [0.5, 0.0], [3.0, 0.0]], [1.0, 1.0, 1.0], [[-2.0, -2.0], [5.0, 2.0]]),   # centres R/2 apart
+    ([[0.0, 0.0], [0.0, 0.0]], [1.0, 1.0], [[-2.0, -2.0], [2.0, 2.0]]),                    # the same grain twice
+    ([[0.0, 0.0, 0.0], [0.3, 0.2, 0.0]], [1.0, 0.2], [[-2.0] * 3, [2.0] * 3]),             # hidden in a larger one
+], ids=["half-radius-apart", "coincident", "hidden-3D"])
+def test_packing_denser_than_possible_is_refused(centres, radii, box):
+    with pytest.raises(PackingError, match="centre of one lies inside the other.*move them at least"):
+        Packing(centres, radii, box)
+
+
+def test_slight_overlaps_and_moves_into_a_grain():
+    # DEM-like contacts (1 % overlap) and test_imbibition's overlapping pore roof are packings
+    Packing([[0.0, 0.0], [1.98, 0.0]], [1.0, 1.0], [[-2.0, -2.0], [4.0, 2.0]])
+    Packing(test_imbibition.CENTRES, test_imbibition.RADII, test_imbibition.BOX)
+    packing = Packing([[0.0, 0.0], [2.0, 0.0]], [1.0, 1.0], [[-2.0, -2.0], [4.0, 2.0]])
+    with pytest.raises(PackingError, match="grains 0 and 1"):
+        packing.moved([[0.0, 0.0], [0.9, 0.0]])
