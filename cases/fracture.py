@@ -63,9 +63,10 @@ sample = prepare_sample(scene, Preparation(n_grains=p.n_grains, r_min=p.r_min, s
 print(f"sample: {p.n_grains} grains, sigma'_v {sample.sigma_v / 1e3:.2f} kPa, sigma'_h {sample.sigma_h / 1e3:.2f} kPa "
       f"(K0 {sample.lateral_ratio:.2f}), {sample.bonds} bonds, depth {sample.depth:.3g} m")
 
-# lsmpqs works in units of r_min.  The top wall holds sigma'_v and rises when the gas lifts
-# the grains above it, so the flow domain reaches half the sample's height above the wall
-# (water, up to the outlet); a grain leaving it ends the run, keeping every completed step
+# lsmpqs works in units of r_min.  During invasion the lateral walls stay put and the top wall
+# holds sigma'_v, rising when the gas lifts the grains above it: the flow domain reaches half the
+# sample's height above the wall (water, up to the outlet); a grain leaving it ends the run,
+# keeping every completed step
 L = p.r_min
 (x0, y0), (x1, y1) = sample.packing.box / L
 packing = Packing(sample.packing.centres / L, p.flow_radius_factor * sample.packing.radii / L,

@@ -20,17 +20,28 @@ pytestmark = pytest.mark.yade
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table
+TINY_LINE = 9           # the smoke setting at r_min = 0.1 micrometre
 TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
 
 
-def run_smoke(workdir):
+def run_smoke(workdir, line=SMOKE_LINE, name="fracture-smoke"):
     if shutil.which("yade") is None:
         pytest.skip("yade is not installed (docker/install.sh installs it)")
-    env = dict(os.environ, YADE_BATCH=f"{REPO}/cases/fracture.table:{SMOKE_LINE}", OMP_NUM_THREADS="1")
+    env = dict(os.environ, YADE_BATCH=f"{REPO}/cases/fracture.table:{line}", OMP_NUM_THREADS="1")
     done = subprocess.run(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=workdir, env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    return done.stdout, os.path.join(workdir, "runs", "fracture-smoke")
+    return done.stdout, os.path.join(workdir, "runs", name)
+
+
+def assert_fields_sound(path):
+    """Hard case 4 (DEM side): after grains moved, phi finite, no gas in grains, Sw in [0, 1], positions finite."""
+    with h5py.File(path, "r") as run:
+        phi, psi = run["fields/phi"][...], run["fields/psi"][...]
+        assert np.isfinite(phi).all() and np.isfinite(run["steps/centres"][...]).all()
+        assert not ((phi < 0) & (psi > 0)).any(), "gas inside a grain"
+        sw = run["steps/water_saturation"][...]
+        assert ((0 <= sw) & (sw <= 1)).all()
 
 
 @pytest.fixture(scope="module")
@@ -53,9 +64,7 @@ def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
         assert np.all(fixed["steps/centres"][...] == fixed["steps/centres"][0]), "fixed grains moved"
         assert "dem" in movable.attrs["effects"] and "cohesion" in movable.attrs["effects"]
         assert movable["steps/dem_steps"][...].sum() > 0
-        assert np.isfinite(movable["steps/centres"][...]).all()
-        sw = movable["steps/water_saturation"][...]
-        assert ((0 <= sw) & (sw <= 1)).all()
+    assert_fields_sound(os.path.join(folder, "movable.h5"))
     for figure in ("capillary_curves.png", "gas_configurations.png"):
         assert os.path.getsize(os.path.join(folder, figure)) > 10_000
 
@@ -70,3 +79,14 @@ def test_two_runs_give_identical_files(smoke, tmp_path):
                 for key in a[group]:
                     if not key.endswith(TIMINGS):
                         assert np.array_equal(a[group][key][...], b[group][key][...]), f"{name} {group}/{key}"
+
+
+def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
+    """Hard case 8: at r_min = 0.1 micrometre the gas pressure is 250-750 kPa against 10 kPa.
+
+    The run either completes or stops with a clear message (a grain leaving the
+    flow domain, a DEM blow-up), keeping every completed step; nothing is NaN.
+    """
+    out, folder = run_smoke(tmp_path, TINY_LINE, "fracture-tiny")
+    assert "outcome:" in out or "stopped at C r" in out, out
+    assert_fields_sound(os.path.join(folder, "movable.h5"))

@@ -1,0 +1,39 @@
+"""Hard case 4 of issue 5: grains moved across the interface keep the fields sound.
+
+After every kinematic step (the DEM version is checked on the fracture
+case's run files in test_fracture_case.py): phi finite, no gas inside a
+grain, no gas that is neither connected to the source nor held by a
+trapping lock (an orphan), and 0 <= Sw <= 1.  The lattice is the report's
+(Fig. 2) at 10 voxels per radius (3 across each gap) with a large step k0 = 0.3 R, so
+grains are pushed well across where the interface was.
+"""
+import numpy as np
+
+from lsmpqs.connectivity import gas_connected_to_inlet
+from lsmpqs.grains import KinematicGrains
+from lsmpqs.kinematic import KinematicRule
+from lsmpqs.packing import triangular_lattice
+from lsmpqs.pqs import PQSSolver, curvature_schedule
+from lsmpqs.run import run_schedule
+
+
+def assert_sound(solver):
+    phi = solver.phi
+    assert np.isfinite(phi).all()
+    gas = phi < 0
+    assert not (gas & (solver.psi > 0)).any(), "gas inside a grain"
+    orphans = gas & ~gas_connected_to_inlet(gas, solver.source_nodes()) & (solver.gas_lock == np.inf)
+    assert not orphans.any(), f"{orphans.sum()} gas nodes cut off from the source and not trapped"
+    assert 0.0 <= solver.water_saturation() <= 1.0
+
+
+def test_kinematic_moves_keep_phi_finite_gas_out_of_grains_and_no_orphans():
+    packing = triangular_lattice(n_columns=5, n_rows=3, half_gap=0.15, defect_offset=(0.0, 0.12), clearance=0.5)
+    solver = PQSSolver(packing, 10)
+    grains = KinematicGrains(rule=KinematicRule(k0=0.3))
+    moved = 0
+    for curvature in curvature_schedule(2.0, 7.0, 0.5, +1):
+        record, step = grains.settle(solver, curvature, solver.equilibrate(curvature))
+        moved += step.moved
+        assert_sound(solver)
+    assert moved > 0, "no grain moved: the test checks nothing"
