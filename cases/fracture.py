@@ -38,7 +38,7 @@ readParamsFromTable(
     c_start=0.25, c_stop=2.5, c_step=0.25,           # curvature schedule, 1/r_min
     voxels_per_radius=6, flow_radius_factor=0.85,
     unbalanced_tolerance=0.01, move_tolerance=0.02, max_rounds=3, max_dem_steps=60000, max_time_steps=4000,
-    out="runs/fracture", cache="runs/cache",
+    out="runs/fracture", cache="runs/cache", resume=0,
 )
 from yade.params import table as p  # noqa: E402
 
@@ -84,9 +84,10 @@ coupling = CouplingSettings(unbalanced_tolerance=p.unbalanced_tolerance, move_to
                             max_rounds=p.max_rounds, max_dem_steps=p.max_dem_steps)
 # an interface still creeping after max_time_steps is recorded as not converged (run files' /steps/converged)
 settings = SolverSettings(trapping=scene.trapping, max_time_steps=p.max_time_steps)
-variants = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings)
+runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings,
+                          resume=bool(p.resume))
 
 # What happened, and where the time went
-experiment.report(variants, scene, L, p.r_min)
-for path in experiment.figures(variants, schedule, p.out, scene, L):
+experiment.report(runs, L, p.r_min)
+for path in experiment.figures(runs, p.out, L, p.r_min):
     print(f"figure: {path}")

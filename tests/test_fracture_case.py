@@ -21,6 +21,7 @@ pytestmark = pytest.mark.yade
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table
 TINY_LINE = 9           # the smoke setting at r_min = 0.1 micrometre
+RESUME_LINE = 11        # the smoke setting with resume = 1
 TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
 
 
@@ -51,7 +52,7 @@ def smoke(tmp_path_factory):
 
 def test_fixed_grains_hold_the_gas_movable_grains_open_a_path(smoke):
     out, _ = smoke
-    assert "check: fixed grains keep the gas near its start (reach grew < 2.0 r_min): yes" in out, out
+    assert "check: fixed grains keep the gas near its start (reach < 2.0 r_min): yes" in out, out
     assert "check: movable grains take the gas further (> 2.0 r_min beyond fixed): yes" in out, out
     assert "outcome: fracturing" in out, out
 
@@ -69,9 +70,7 @@ def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
         assert os.path.getsize(os.path.join(folder, figure)) > 10_000
 
 
-def test_two_runs_give_identical_files(smoke, tmp_path):
-    _, first = smoke
-    _, second = run_smoke(tmp_path)
+def assert_same_files(first, second):
     for name in ("fixed.h5", "movable.h5"):
         with h5py.File(os.path.join(first, name), "r") as a, h5py.File(os.path.join(second, name), "r") as b:
             for group in ("steps", "fields"):
@@ -79,6 +78,25 @@ def test_two_runs_give_identical_files(smoke, tmp_path):
                 for key in a[group]:
                     if not key.endswith(TIMINGS):
                         assert np.array_equal(a[group][key][...], b[group][key][...]), f"{name} {group}/{key}"
+
+
+def test_two_runs_give_identical_files(smoke, tmp_path):
+    assert_same_files(smoke[1], run_smoke(tmp_path)[1])
+
+
+def test_a_stopped_run_resumes_to_the_same_files(smoke, tmp_path):
+    """Killed after its second step, then resumed: the DEM state is reloaded, its forces re-applied."""
+    env = dict(os.environ, YADE_BATCH=f"{REPO}/cases/fracture.table:{SMOKE_LINE}", OMP_NUM_THREADS="1")
+    run = subprocess.Popen(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=tmp_path, env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for line in run.stdout:
+        if line.startswith("[  2/3]"):
+            run.kill()
+            break
+    run.wait(timeout=60)
+    out, folder = run_smoke(tmp_path, RESUME_LINE)
+    assert "resumed after step 2" in out, out
+    assert_same_files(smoke[1], folder)
 
 
 def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):

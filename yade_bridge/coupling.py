@@ -121,7 +121,7 @@ class DemGrains:
                 break
             rounds += 1
             tick = time.perf_counter()
-            self._apply(forces.total)
+            self.apply(forces.total)
             steps, hit_cap = self._run_round()
             dem_steps += steps
             capped |= hit_cap
@@ -141,8 +141,11 @@ class DemGrains:
                                  int((displacement > cfg.move_tolerance).sum()), forces_seconds, motion_seconds,
                                  extras)
 
-    def _apply(self, forces_per_depth):
-        """Permanent forces in newtons on every grain (2D force per depth times the layer depth)."""
+    def apply(self, forces_per_depth):
+        """Permanent forces in newtons on every grain (2D force per depth times the layer depth).
+
+        O.save does not keep permanent forces: call this again after O.load.
+        """
         depth = self.layer.depth
         for body, (fx, fy) in zip(self.layer.grain_ids, forces_per_depth.tolist()):
             O.forces.setPermF(body, (fx * depth, fy * depth, 0.0))

@@ -1,0 +1,318 @@
+"""What the kinematic cases share (report section 3): fixed against movable grains on one packing.
+
+A case script builds its packing and chooses the grid, the curvature
+schedule and k0; this module drains the packing once with fixed grains and
+once per k0 with the kinematic rule (``lsmpqs.grains.KinematicGrains``),
+reads the run files back, measures what the report describes, prints it,
+checks it, and draws the figures.  The measures, defined once here:
+
+entry C
+    The first curvature at which Sw has fallen ``ENTRY_DRAINED`` (0.05) below
+    its value at the first step: where drainage starts, past the pockets at
+    the inlet face that the first curvature already fills.
+percolation C
+    The first curvature at which the gas spans inlet to outlet.
+largest drop
+    The largest fall of Sw between two consecutive steps (the first step's
+    inlet pockets not counted), and the curvature it ends at: one big drop
+    is the fixed lattice's single jump; a more gradual curve has a smaller
+    one.
+final Sw
+    Sw at the last curvature of the schedule, the same for every run: the
+    irreducible water saturation the run reaches.
+interface area
+    Gas/water interface area (2D: length per unit depth) at percolation.
+branches
+    Tips of the skeleton (medial axis) of the inlet-connected gas at
+    percolation, the planes next to the inlet left out: one straight channel
+    has one tip, a ramified, branching gas many.  Junctions are the clusters
+    of skeleton nodes with three or more neighbours.
+pathways
+    Separate pieces of inlet-connected gas in a node plane (2D: a line)
+    across the flow: how many channels the gas advances in.
+"""
+from dataclasses import dataclass, field
+import os
+import time
+
+import h5py
+import numpy as np
+from scipy import ndimage
+
+from lsmpqs import plot
+from lsmpqs.grains import FixedGrains, KinematicGrains
+from lsmpqs.grid import Grid
+from lsmpqs.kinematic import KinematicRule
+from lsmpqs.packing import Packing
+from lsmpqs.run import drain
+
+ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
+INLET = (0, -1)        # every case drains from x- to x+
+SKELETON_SKIP = 2      # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
+
+
+@dataclass
+class Run:
+    """One drainage run read back from its run file, with the measures of the module doc."""
+
+    label: str
+    k0: float
+    path: str
+    curvature: np.ndarray
+    saturation: np.ndarray
+    percolated: np.ndarray
+    area: np.ndarray
+    converged: np.ndarray
+    moved: np.ndarray
+    centres: np.ndarray            # (steps, N, d) at the end of each step
+    packing: Packing               # the packing at the start
+    grid: Grid
+    wall_seconds: float = np.nan
+    branches: int = None
+    junctions: int = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def movable(self):
+        return self.k0 is not None
+
+    @property
+    def entry(self):
+        drained = np.flatnonzero(self.saturation <= self.saturation[0] - ENTRY_DRAINED)
+        return float(self.curvature[drained[0]]) if drained.size else None
+
+    @property
+    def percolation_index(self):
+        return int(np.argmax(self.percolated)) if self.percolated.any() else None
+
+    @property
+    def percolation(self):
+        i = self.percolation_index
+        return None if i is None else float(self.curvature[i])
+
+    @property
+    def shown_index(self):
+        """The percolation step, or the last one if the gas never spans."""
+        i = self.percolation_index
+        return len(self.curvature) - 1 if i is None else i
+
+    @property
+    def mid_index(self):
+        """A step before percolation (or the last step) where Sw is nearest half-way from the first to that one."""
+        last = self.shown_index
+        if last == 0:
+            return 0
+        target = 0.5 * (self.saturation[0] + self.saturation[last])
+        return int(np.argmin(np.abs(self.saturation[:last] - target)))
+
+    @property
+    def drops(self):
+        return np.concatenate([[0.0], -np.diff(self.saturation)])
+
+    @property
+    def largest_drop(self):
+        return float(self.drops.max())
+
+    @property
+    def largest_drop_at(self):
+        return float(self.curvature[int(np.argmax(self.drops))])
+
+    @property
+    def final_saturation(self):
+        return float(self.saturation[-1])
+
+    @property
+    def area_at_percolation(self):
+        i = self.percolation_index
+        return None if i is None else float(self.area[i])
+
+    def snapshot(self, index):
+        """phi after step ``index`` (the run must store every step: field_stride 1)."""
+        with h5py.File(self.path, "r") as run:
+            return run["snapshots"][f"{index:04d}"][...].astype(float)
+
+    def gas(self, index):
+        """Gas connected to the inlet after step ``index``."""
+        return inlet_gas(self.snapshot(index) < 0)
+
+
+def read_run(path, label, k0=None, wall_seconds=np.nan):
+    """A ``Run`` from a run file written by ``drain``."""
+    with h5py.File(path, "r") as run:
+        steps = run["steps"]
+        attrs = run.attrs
+        grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
+                    tuple(float(o) for o in attrs["origin"]))
+        packing = Packing(run["packing/centres"][...], run["packing/radii"][...], run["packing/box"][...])
+        return Run(label=label, k0=k0, path=path, curvature=steps["curvature"][...],
+                   saturation=steps["water_saturation"][...], percolated=steps["percolated"][...].astype(bool),
+                   area=steps["interface_area"][...], converged=steps["converged"][...].astype(bool),
+                   moved=steps["moved"][...], centres=steps["centres"][...], packing=packing, grid=grid,
+                   wall_seconds=wall_seconds)
+
+
+def run_name(k0):
+    return "fixed" if k0 is None else f"k0_{k0:g}"
+
+
+def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigid_fraction=0.8, settings=None,
+                            pinned=(), progress=True, initial_gas=None):
+    """Drain ``packing`` with fixed grains, then with the kinematic rule for each k0; the Runs.
+
+    Run files go to ``out/fixed.h5`` and ``out/k0_<k0>.h5``, with phi stored
+    after every step (the figures and the branch counts read them).
+    """
+    os.makedirs(out, exist_ok=True)
+    runs = []
+    for k0 in [None] + list(k0s):
+        if k0 is None:
+            grains, label = FixedGrains(), "fixed grains"
+        else:
+            grains = KinematicGrains(rule=KinematicRule(k0, rigid_fraction, tuple(pinned)))
+            label = f"movable, k0 = {k0:g}"
+        path = os.path.join(out, run_name(k0) + ".h5")
+        if progress:
+            print(f"--- {label}: {path}", flush=True)
+        tick = time.perf_counter()
+        drain(packing, schedule, voxels_per_radius, out=path, settings=settings, progress=progress,
+              field_stride=1, grains=grains, initial_gas=initial_gas)
+        runs.append(read_run(path, label, k0, time.perf_counter() - tick))
+    return runs
+
+
+# --- measures of the gas's shape -----------------------------------------------------------
+
+def inlet_gas(gas):
+    """The gas nodes connected to the inlet face x- through voxel faces (as the solver connects gas)."""
+    labels, _ = ndimage.label(gas)
+    touching = np.unique(labels[0])
+    return np.isin(labels, touching[touching > 0])
+
+
+def skeleton_counts(gas, skip=SKELETON_SKIP):
+    """(tips, junctions) of the skeleton of ``gas`` (bool, inlet-connected) beyond ``skip`` inlet planes."""
+    from skimage.morphology import skeletonize_3d
+
+    body = gas.copy()
+    body[:skip] = False
+    if not body.any():
+        return 0, 0
+    skeleton = skeletonize_3d(body.astype(np.uint8)) > 0
+    kernel = np.ones((3,) * gas.ndim)
+    neighbours = ndimage.convolve(skeleton.astype(int), kernel, mode="constant") - 1
+    tips = skeleton & (neighbours == 1)
+    tips[:skip + 1] = False          # where the skeleton was cut off from the inlet's gas
+    junctions, count = ndimage.label(skeleton & (neighbours >= 3), structure=kernel)
+    return int(tips.sum()), int(count)
+
+
+def pathways(gas, index):
+    """Separate pieces of ``gas`` in node plane ``index`` along x (2D: a node line)."""
+    _, count = ndimage.label(gas[index])
+    return int(count)
+
+
+def add_branch_counts(runs):
+    """Skeleton tips and junctions at percolation (or the last step) for each run."""
+    for run in runs:
+        run.branches, run.junctions = skeleton_counts(run.gas(run.shown_index))
+
+
+# --- report ----------------------------------------------------------------------------------
+
+def _fmt(value, spec=".3g"):
+    return "-" if value is None else format(value, spec)
+
+
+def print_table(runs, title):
+    """One line per run with the module doc's measures."""
+    print(f"\n{title}")
+    print(f"{'run':<22} {'entry C':>8} {'perc. C':>8} {'max dSw':>8} {'at C':>6} {'final Sw':>8} "
+          f"{'area@perc':>9} {'tips':>5} {'junct':>5} {'unconv':>6} {'wall s':>7}")
+    for r in runs:
+        print(f"{r.label:<22} {_fmt(r.entry, '8.2f')} {_fmt(r.percolation, '8.2f')} {r.largest_drop:8.3f} "
+              f"{r.largest_drop_at:6.2f} {r.final_saturation:8.3f} {_fmt(r.area_at_percolation, '9.2f')} "
+              f"{_fmt(r.branches, '5d')} {_fmt(r.junctions, '5d')} {int((~r.converged).sum()):6d} "
+              f"{r.wall_seconds:7.0f}")
+
+
+@dataclass
+class Finding:
+    """A behaviour of the report, whether it came out, and what was measured."""
+
+    text: str
+    holds: bool
+    measured: str
+
+
+def _lower(a, b):
+    """a < b with None as 'never' (+infinity)."""
+    return (np.inf if a is None else a) < (np.inf if b is None else b)
+
+
+def common_findings(fixed, movable):
+    """The three findings every case checks, for one movable run against the fixed one."""
+    tag = f"k0 = {movable.k0:g}"
+    return [
+        Finding(f"{tag}: movable grains start to drain at a lower C than fixed grains",
+                _lower(movable.entry, fixed.entry),
+                f"entry C {_fmt(movable.entry)} (movable) vs {_fmt(fixed.entry)} (fixed)"),
+        Finding(f"{tag}: the movable C-Sw curve is more gradual (smaller largest single-step drop)",
+                movable.largest_drop < fixed.largest_drop,
+                f"largest Sw drop {movable.largest_drop:.3f} at C = {movable.largest_drop_at:.2f} (movable) vs "
+                f"{fixed.largest_drop:.3f} at C = {fixed.largest_drop_at:.2f} (fixed)"),
+        Finding(f"{tag}: movable grains end at a higher irreducible water saturation",
+                movable.final_saturation > fixed.final_saturation,
+                f"final Sw {movable.final_saturation:.3f} (movable) vs {fixed.final_saturation:.3f} (fixed) "
+                f"at C = {fixed.curvature[-1]:.2f}"),
+    ]
+
+
+def print_findings(findings):
+    """Print each finding as REPRODUCED or NOT REPRODUCED with its numbers; the number not reproduced."""
+    print("\nfindings of the report:")
+    for f in findings:
+        print(f"  [{'REPRODUCED' if f.holds else 'NOT REPRODUCED'}] {f.text}\n      {f.measured}")
+    missing = sum(not f.holds for f in findings)
+    print(f"{len(findings) - missing} of {len(findings)} reproduced")
+    return missing
+
+
+# --- figures ---------------------------------------------------------------------------------
+
+def plot_curves(runs, path, title):
+    """The C-Sw curves of all runs in one axes (percolation starred)."""
+    fig, axes = plot.figure(1, width=4.5, height=3.6)
+    for r in runs:
+        plot.capillary_curve(axes[0], r.curvature, r.saturation, r.percolated, label=r.label)
+    axes[0].legend(fontsize=8)
+    axes[0].set_ylabel("curvature $C$ (1/radius)")
+    axes[0].set_title(title, fontsize=9)
+    plot.save(fig, path)
+
+
+def plot_configurations(runs, path, section_axis=2):
+    """Gas at the first step, mid-way (``Run.mid_index``) and at percolation, one row per run.
+
+    Grain outlines at the start in black and, for movable grains, at the
+    end of the step shown in red.  3D runs show the middle node plane across
+    ``section_axis``.
+    """
+    fig, axes = plot.figure_grid(len(runs), 3, width=3.4, height=3.0)
+    for row, r in zip(axes, runs):
+        last = r.shown_index
+        for ax, index, when in zip(row, (0, r.mid_index, last), ("first step", "mid-way", "percolation"
+                                                                if r.percolation_index is not None else "last step")):
+            phi = r.snapshot(index)
+            moved = r.centres[index] if r.movable else None
+            title = f"{r.label}\n{when}: C = {r.curvature[index]:.2f}, Sw = {r.saturation[index]:.2f}"
+            if r.grid.dim == 2:
+                plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved)
+            else:
+                plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved)
+    plot.save(fig, path)
+
+
+def voxels_for(packing, voxels_per_unit_radius, unit=1.0):
+    """The solver's voxels_per_radius (nodes per smallest radius) for a spacing of unit / voxels_per_unit_radius."""
+    return voxels_per_unit_radius * packing.radii.min() / unit

@@ -1,0 +1,70 @@
+"""2D cross-section of a random close pack of equal spheres, three disks removed at the inlet (report Figs 4-5).
+
+A dense random packing of unit spheres (``random_close_packing``: a periodic
+cell, so no loose layer along the faces) is cut by its mid-plane; the disks
+the plane cuts have radius 1 or less (those under ``--min-radius`` are
+dropped, the grid would not resolve them).  The three disks nearest the
+middle of the inlet face are removed, the preferred region where grain
+displacement starts.  Gas enters from the left, water leaves at the right.
+The curvature rises from 2.48 in steps of 0.2, as in the report; fixed
+grains against the report's kinematic rule (k0, R_f = 0.8).
+
+k0 is a length (largest grain step per curvature step); the default 0.1 is
+1.2 grid spacings at the default 12 voxels per unit radius (the report's
+grid units are unknown).
+
+    python3 cases/kinematic_section.py [--out runs/kinematic_section] [--smoke]
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _compare  # noqa: E402
+from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.packing import cross_section, random_close_packing, remove_near, write_text  # noqa: E402
+
+parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+parser.add_argument("--out", default="runs/kinematic_section", help="folder for run files and figures")
+parser.add_argument("--smoke", action="store_true", help="smaller section, coarser grid, fewer steps")
+parser.add_argument("--side", type=float, help="box side in sphere radii (default 14; smoke 8)")
+parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 12; smoke 8)")
+parser.add_argument("--min-radius", type=float, default=0.4, help="smallest disk kept")
+parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3D packing")
+parser.add_argument("--seed", type=int, default=2)
+parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
+parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
+args = parser.parse_args()
+
+# The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
+side = args.side or (8.0 if args.smoke else 14.0)
+voxels = args.voxels_per_radius or (8.0 if args.smoke else 12.0)
+schedule = curvature_schedule(2.48, 8.08, 0.4, +1) if args.smoke else curvature_schedule(2.48, 10.08, 0.2, +1)
+spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
+section = cross_section(spheres, side / 2.0, min_radius=args.min_radius)
+packing, removed = remove_near(section, [0.0, side / 2.0], 3)
+os.makedirs(args.out, exist_ok=True)
+write_text(os.path.join(args.out, "packing.txt"), packing)
+spacing = 1.0 / voxels
+print(f"{spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed {args.seed}) -> {section.n_grains} "
+      f"disks of radius {section.radii.min():.2f}-{section.radii.max():.2f}; removed {removed.tolist()} at the inlet; "
+      f"grid spacing {spacing:.3g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
+      f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
+
+# Drainage with fixed grains, then movable grains for each k0
+settings = SolverSettings(max_time_steps=args.max_time_steps)
+runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, args.k0,
+                                        args.rigid_fraction, settings=settings)
+_compare.add_branch_counts(runs)
+fixed, movable = runs[0], runs[1:]
+_compare.print_table(runs, "2D section of a random close pack, three disks removed at the inlet")
+
+# The report's findings
+findings = [f for r in movable for f in _compare.common_findings(fixed, r)]
+missing = _compare.print_findings(findings)
+
+# Figures: C-Sw curves; gas at the first step, mid-way and at percolation
+_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "section of a random close pack")
+_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"))
+print(f"run files and figures in {args.out}/ (curves.png, configurations.png)")
