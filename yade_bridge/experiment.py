@@ -56,7 +56,7 @@ class Variant:
 
 
 def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit, out, coupling,
-            settings=None, outlet="y+", resume=False, log=print):
+            settings=None, outlet="y+", resume=False, until_percolation=True, log=print):
     """Run fixed and movable grains through ``schedule``; returns the run-file paths by variant.
 
     Parameters
@@ -73,6 +73,8 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
         Folder of the run files ``fixed.h5``, ``movable.h5`` and of the DEM state.
     coupling : CouplingSettings
     settings : SolverSettings
+    until_percolation : bool
+        Stop after the first step at which the gas of both variants spans to the outlet.
     resume : bool
         Continue the run files in ``out`` from their last complete step: the
         DEM state saved after that step is loaded and its permanent forces
@@ -107,7 +109,10 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     log(f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>7} {'DEM steps':>9} {'max d':>6} "
         f"{'med d':>6} {'perc f/m':>8} {'reach f/m (r)':>14} {'sv kPa':>7} {'sh kPa':>7} {'time s':>7}")
     started = time.perf_counter()
-    for index in range(min(done.values()), len(schedule)):
+    first = min(done.values())
+    if until_percolation and first and all(v.run_file.steps()["percolated"][-1] for v in variants.values()):
+        first = len(schedule)  # a resumed run that had already stopped at percolation
+    for index in range(first, len(schedule)):
         curvature = schedule[index]
         if index >= done["movable"]:
             try:
@@ -134,6 +139,9 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             + ("  DEM CAPPED" if x["dem_capped"] else "")
             + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
         sys.stdout.flush()
+        if until_percolation and rec_m.percolated and rec_f.percolated:
+            log("both variants percolated: the schedule stops here")
+            break
     for variant in variants.values():
         variant.run_file.close()
     return {name: variant.path for name, variant in variants.items()}
