@@ -44,6 +44,7 @@ GRADIENT_TOLERANCE = 0.1  # growth of mean | |grad phi| - 1 | at the interface t
 SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
 BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
+TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
 
 
 @dataclass
@@ -416,7 +417,8 @@ class PQSSolver:
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
         saturation = self.water_saturation()
         steps, updates, converged, moved = 0, 0, False, np.inf
-        while steps < s.max_time_steps:
+        max_steps = s.max_time_steps or int(TIME_STEPS_PER_VOXEL2 * self.voxels_per_radius ** 2)
+        while steps < max_steps:
             tick = time.perf_counter()
             for _ in range(interval):
                 self._time_step(curvature, dt, band)
@@ -464,7 +466,7 @@ class PQSSolver:
             timing["reinit"] += time.perf_counter() - tick
         if not converged:
             warnings.warn(f"the interface did not come to rest at C = {curvature:g} within "
-                          f"{s.max_time_steps} time steps (largest motion {moved:.3g} node spacings "
+                          f"{max_steps} time steps (largest motion {moved:.3g} node spacings "
                           f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances",
                           stacklevel=2)
         tick = time.perf_counter()

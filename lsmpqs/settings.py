@@ -34,8 +34,11 @@ class SolverSettings:
         its entry curvature from one at rest.
     saturation_tolerance : float
         ...and when the water saturation changes by less than this between checks.
-    max_time_steps : int
-        Time steps allowed at one curvature before the step is reported as not converged.
+    max_time_steps : int or None
+        Time steps allowed at one curvature before the step is reported as not
+        converged.  None (default): 300 voxels_per_radius^2, since the explicit
+        step scales with the spacing squared; every converged step measured by
+        ``benchmarks/accuracy_cost.py`` took fewer than 291 voxels_per_radius^2.
     trapping : bool
         Water cut off from the outlet stays water, and gas cut off from the
         inlet stays gas.  Off: both are free to drain or vanish.
@@ -55,7 +58,7 @@ class SolverSettings:
     reinit_iterations: int = 8
     speed_tolerance: float = 1e-2
     saturation_tolerance: float = 1e-4
-    max_time_steps: int = 200_000
+    max_time_steps: int = None
     trapping: bool = True
     morphological_start: bool = True
 
@@ -71,7 +74,7 @@ class SolverSettings:
         for name in ("speed_tolerance", "saturation_tolerance"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
-        if self.reinit_iterations < 1 or self.max_time_steps < 1:
+        if self.reinit_iterations < 1 or (self.max_time_steps is not None and self.max_time_steps < 1):
             raise ValueError("reinit_iterations and max_time_steps must be at least 1")
 
     @classmethod
