@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv fracture demo test bench
+.PHONY: setup setup-venv fracture demo test test-slow bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -22,13 +22,19 @@ fracture: setup
 demo: setup
 	$(PY_DEBIAN) cases/demo_drainage.py --out runs/demo
 
-# whole suite under Debian's python, then fast solver tests under PyPI releases
-# (own numba cache for the venv); both always run, fails if either fails
+# the suite under Debian's python (YADE tests in subprocesses), then the solver tests under
+# the PyPI releases (own numba cache; the kinematic case findings, pure lsmpqs physics already
+# run under Debian's python, are left out there to keep CI short); both always run, fails if
+# either fails.  `make test-slow` adds the long ones (the 3D hcp case findings).
 test: setup-venv
 	rc=0; \
-	$(PY_DEBIAN) -m pytest || rc=$$?; \
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade and not slow" || rc=$$?; \
+	$(PY_DEBIAN) -m pytest -m "not slow" || rc=$$?; \
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade and not slow" \
+		--ignore tests/test_kinematic_findings.py || rc=$$?; \
 	exit $$rc
+
+test-slow: setup
+	$(PY_DEBIAN) -m pytest -m slow
 
 # speed benchmark under Debian's python
 bench: setup

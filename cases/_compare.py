@@ -8,15 +8,18 @@ checks it, and draws the figures.  The measures, defined once here:
 
 entry C
     The first curvature at which Sw has fallen ``ENTRY_DRAINED`` (0.05) below
-    its value at the first step: where drainage starts, past the pockets at
-    the inlet face that the first curvature already fills.
+    the reference: Sw after the first equilibration on the original packing
+    (the fixed run's first step, the same for every run).  Drainage starts
+    there, past the pockets at the inlet face that the first curvature
+    already fills.
 percolation C
     The first curvature at which the gas spans inlet to outlet.
 largest drop
-    The largest fall of Sw between two consecutive steps (the first step's
-    inlet pockets not counted), and the curvature it ends at: one big drop
-    is the fixed lattice's single jump; a more gradual curve has a smaller
-    one.
+    The largest fall of Sw between two consecutive steps, the first step
+    counted from the reference (so the inlet pockets do not count, and what
+    the first grain moves drain does), and the curvature it ends at: one
+    big drop is the fixed lattice's single jump; a more gradual curve has a
+    smaller one.
 final Sw
     Sw at the last curvature of the schedule, the same for every run: the
     irreducible water saturation the run reaches.
@@ -68,6 +71,7 @@ class Run:
     packing: Packing               # the packing at the start
     grid: Grid
     wall_seconds: float = np.nan
+    reference: float = None        # Sw of the first equilibration on the original packing (module doc)
     branches: int = None
     junctions: int = None
     extra: dict = field(default_factory=dict)
@@ -78,7 +82,7 @@ class Run:
 
     @property
     def entry(self):
-        drained = np.flatnonzero(self.saturation <= self.saturation[0] - ENTRY_DRAINED)
+        drained = np.flatnonzero(self.saturation <= self._reference - ENTRY_DRAINED)
         return float(self.curvature[drained[0]]) if drained.size else None
 
     @property
@@ -107,7 +111,11 @@ class Run:
 
     @property
     def drops(self):
-        return np.concatenate([[0.0], -np.diff(self.saturation)])
+        return -np.diff(np.concatenate([[self._reference], self.saturation]))
+
+    @property
+    def _reference(self):
+        return self.saturation[0] if self.reference is None else self.reference
 
     @property
     def largest_drop(self):
@@ -136,10 +144,17 @@ class Run:
         return inlet_gas(self.snapshot(index) < 0)
 
 
-def read_run(path, label, k0=None, wall_seconds=np.nan):
-    """A ``Run`` from a run file written by ``drain``."""
+def read_run(path, label, k0=None, wall_seconds=None):
+    """A ``Run`` from a run file written by ``drain``.
+
+    ``wall_seconds`` defaults to the time the file's steps record
+    (equilibrations, forces, grain moves).
+    """
     with h5py.File(path, "r") as run:
         steps = run["steps"]
+        if wall_seconds is None:
+            wall_seconds = float(sum(steps[name][...].sum() for name in ("wall_seconds", "forces_seconds",
+                                                                         "motion_seconds")))
         attrs = run.attrs
         grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
                     tuple(float(o) for o in attrs["origin"]))
@@ -155,12 +170,28 @@ def run_name(k0):
     return "fixed" if k0 is None else f"k0_{k0:g}"
 
 
+def _complete(path, schedule):
+    """Does ``path`` hold a finished run of ``schedule``?"""
+    if not os.path.exists(path):
+        return False
+    try:
+        with h5py.File(path, "r") as run:
+            saved = np.asarray(run.attrs["schedule"])
+            return saved.shape == np.shape(schedule) and np.allclose(saved, schedule) \
+                and run["steps/curvature"].shape[0] == len(schedule)
+    except (OSError, KeyError):
+        return False
+
+
 def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigid_fraction=0.8, settings=None,
-                            pinned=(), progress=True, initial_gas=None):
+                            pinned=(), progress=True, initial_gas=None, reuse=False):
     """Drain ``packing`` with fixed grains, then with the kinematic rule for each k0; the Runs.
 
     Run files go to ``out/fixed.h5`` and ``out/k0_<k0>.h5``, with phi stored
-    after every step (the figures and the branch counts read them).
+    after every step (the figures and the branch counts read them).  With
+    ``reuse``, a run file that already holds the whole schedule is read
+    back instead of run again (the caller vouches that it was made with the
+    same packing and settings).
     """
     os.makedirs(out, exist_ok=True)
     runs = []
@@ -173,10 +204,17 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
         path = os.path.join(out, run_name(k0) + ".h5")
         if progress:
             print(f"--- {label}: {path}", flush=True)
+        if reuse and _complete(path, schedule):
+            runs.append(read_run(path, label, k0))
+            if progress:
+                print("    complete: read back, not run again", flush=True)
+            continue
         tick = time.perf_counter()
         drain(packing, schedule, voxels_per_radius, out=path, settings=settings, progress=progress,
               field_stride=1, grains=grains, initial_gas=initial_gas)
         runs.append(read_run(path, label, k0, time.perf_counter() - tick))
+    for run in runs:
+        run.reference = float(runs[0].saturation[0])
     return runs
 
 
@@ -221,7 +259,11 @@ def add_branch_counts(runs):
 # --- report ----------------------------------------------------------------------------------
 
 def _fmt(value, spec=".3g"):
-    return "-" if value is None else format(value, spec)
+    """``value`` formatted by ``spec``; None as '-', right-aligned to the spec's width."""
+    if value is not None:
+        return format(value, spec)
+    width = "".join(c for c in spec.split(".")[0] if c.isdigit())
+    return "-".rjust(int(width) if width else 1)
 
 
 def print_table(runs, title):
@@ -311,6 +353,22 @@ def plot_configurations(runs, path, section_axis=2):
             else:
                 plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved)
     plot.save(fig, path)
+
+
+def reaching_plane(packing, height):
+    """The spheres of a 3D packing whose section by the plane z = ``height`` reaches into the box's x-y face.
+
+    ``cross_section`` keeps every sphere the plane cuts; a sphere centred
+    outside the box (a periodic image of ``random_close_packing``) may reach
+    into the box in 3D while its section disk lies wholly outside, which
+    ``Packing`` refuses.
+    """
+    offset = packing.centres[:, 2] - height
+    radius = np.sqrt(np.clip(packing.radii ** 2 - offset ** 2, 0.0, None))
+    xy = packing.centres[:, :2]
+    nearest = np.clip(xy, packing.box[0, :2], packing.box[1, :2])
+    keep = (np.abs(offset) >= packing.radii) | (np.linalg.norm(xy - nearest, axis=1) < radius)
+    return Packing(packing.centres[keep], packing.radii[keep], packing.box)
 
 
 def voxels_for(packing, voxels_per_unit_radius, unit=1.0):

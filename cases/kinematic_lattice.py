@@ -32,6 +32,7 @@ parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per disk
 parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0.1: 1/h = 10; smoke 0.2)")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
 
@@ -54,7 +55,7 @@ print(f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M
 # Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, args.k0, args.rigid_fraction,
-                                        settings=settings)
+                                        settings=settings, reuse=args.reuse)
 _compare.add_branch_counts(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "triangular lattice with one offset disk")
@@ -92,7 +93,7 @@ for r in movable:
         f"gas first passes between columns 1 and 2 at C = {r.curvature[first]:.2f}, in {pieces} pathway(s) at "
         f"y = {y.min():.2f}-{y.max():.2f} (M at y = {packing.centres[defect, 1]:.2f}); fixed grains reach that line "
         f"at C = {next((fixed.curvature[i] for i in range(len(fixed.curvature)) if fixed.gas(i)[line].any()), None)}"))
-missing = _compare.print_findings(findings)
+_compare.print_findings(findings)
 
 # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
 _compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "triangular lattice, one offset disk")

@@ -7,9 +7,11 @@ from the face x-, water leaves by x+, the four other faces are closed
 mirror planes (the report closed them too).  Fixed grains, then the
 report's kinematic rule for each k0 at R_f = 0.8, on the same schedule.
 
-Kept affordable on purpose: about 50 spheres and 6 nodes per radius (a
-43^3 grid) take minutes per movable run; the report's runs were larger and
-finer.  The narrowest gaps between spheres are not resolved at this grid
+Kept affordable on purpose: about 50 spheres and 5 nodes per radius (a
+36^3 grid); still, the fixed run takes about 11 minutes and each movable
+run 14-23 minutes on two busy cores (steps where grains move rarely come to
+rest within the cap: ``--max-time-steps``, 1500 for the movable runs
+measured); the report's runs were larger and finer.  The narrowest gaps between spheres are not resolved at this grid
 (the solver warns), which shifts entry curvatures but treats fixed and
 movable grains alike.  k0 is a length: the defaults 0.1, 0.2, 0.4 radii are
 0.6, 1.2 and 2.4 grid spacings here, or 1, 2 and 4 spacings of a 10
@@ -32,17 +34,18 @@ parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_rcp3d", help="folder for run files and figures")
 parser.add_argument("--smoke", action="store_true", help="smaller cube, coarser grid, one k0")
 parser.add_argument("--side", type=float, help="cube side in sphere radii (default 7; smoke 5)")
-parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radius (default 6; smoke 5)")
+parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radius (default 5)")
 parser.add_argument("--solid-fraction", type=float, default=0.6)
 parser.add_argument("--seed", type=int, default=1)
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
 
 # The sample, the grid and the schedule
 side = args.side or (5.0 if args.smoke else 7.0)
-voxels = args.voxels_per_radius or (5.0 if args.smoke else 6.0)
+voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.5, +1)
 packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
@@ -58,7 +61,7 @@ print(f"{inside} spheres centred in a cube of side {side:g} (+{packing.n_grains 
 # Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, k0s, args.rigid_fraction,
-                                        settings=settings)
+                                        settings=settings, reuse=args.reuse)
 _compare.add_branch_counts(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "3D random close pack")
@@ -78,16 +81,18 @@ for r in movable:
         and r.area_at_percolation < fixed.area_at_percolation,
         f"area {r.area_at_percolation} (movable) vs {fixed.area_at_percolation} (fixed)"))
 if len(movable) > 1:
+    # The report: drainage occurs at lower curvatures the faster grains move, and is most gradual
+    # at intermediate k0; so the trend checked is that of the entry and percolation curvatures
     ordered = sorted(movable, key=lambda r: r.k0)
     entries = [np.inf if r.entry is None else r.entry for r in ordered]
-    finals = [r.final_saturation for r in ordered]
-    drops = [r.largest_drop for r in ordered]
+    percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
     findings.append(_compare.Finding(
-        "larger k0 makes the effect stronger (entry C falls, final Sw rises with k0)",
-        bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(finals) >= 0)),
-        "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, final Sw "
-        + ", ".join(f"{v:.3f}" for v in finals) + ", largest drop " + ", ".join(f"{v:.3f}" for v in drops)))
-missing = _compare.print_findings(findings)
+        "larger k0 makes the effect stronger (entry and percolation C fall with k0)",
+        bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)),
+        "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}; "
+        "(not checked) largest drop " + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
+        + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
+_compare.print_findings(findings)
 
 # Figures: C-Sw curves; the gas in the mid-plane z = side / 2 at the first step, mid-way and at percolation
 _compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "3D random close pack, R_f = 0.8")

@@ -34,6 +34,7 @@ parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3
 parser.add_argument("--seed", type=int, default=2)
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
 
@@ -42,7 +43,7 @@ side = args.side or (8.0 if args.smoke else 14.0)
 voxels = args.voxels_per_radius or (8.0 if args.smoke else 12.0)
 schedule = curvature_schedule(2.48, 8.08, 0.4, +1) if args.smoke else curvature_schedule(2.48, 10.08, 0.2, +1)
 spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
-section = cross_section(spheres, side / 2.0, min_radius=args.min_radius)
+section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
 packing, removed = remove_near(section, [0.0, side / 2.0], 3)
 os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
@@ -55,14 +56,14 @@ print(f"{spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed
 # Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, args.k0,
-                                        args.rigid_fraction, settings=settings)
+                                        args.rigid_fraction, settings=settings, reuse=args.reuse)
 _compare.add_branch_counts(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "2D section of a random close pack, three disks removed at the inlet")
 
 # The report's findings
 findings = [f for r in movable for f in _compare.common_findings(fixed, r)]
-missing = _compare.print_findings(findings)
+_compare.print_findings(findings)
 
 # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
 _compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "section of a random close pack")

@@ -41,6 +41,10 @@ def face_mask(shape, face):
 
 def connected_to(phase, seeds, full_connectivity):
     """Nodes of ``phase`` (bool array) in a component that contains a node of ``seeds`` (bool array)."""
+    seeds = np.asarray(seeds)
+    if seeds.dtype != bool or seeds.shape != phase.shape:
+        raise TypeError(f"seeds must be a bool array of the phase's shape {phase.shape}, got {seeds.dtype} "
+                        f"{seeds.shape} (a face is given as face_mask(shape, face))")
     structure = ndimage.generate_binary_structure(phase.ndim, phase.ndim if full_connectivity else 1)
     labels, _ = ndimage.label(phase, structure=structure)
     touching = np.unique(labels[seeds])

@@ -232,17 +232,22 @@ def cross_section(packing, height, min_radius=0.0):
 
     Sections of touching spheres rarely touch, so unlike a dense 2D disk
     packing the pore space stays open.  Disks smaller than ``min_radius`` are
-    dropped (they would only be resolved by a finer grid).
+    dropped (they would only be resolved by a finer grid), and so are disks
+    that do not reach into the 2D box (a sphere centred outside the box can
+    reach into it while its section does not).
     """
     if packing.dim != 3:
         raise PackingError("cross_section needs a 3D packing")
     offset = packing.centres[:, 2] - height
     keep = np.abs(offset) < packing.radii
+    centres = packing.centres[keep, :2]
     radii = np.sqrt(packing.radii[keep] ** 2 - offset[keep] ** 2)
-    large = radii >= min_radius
-    if not large.any():
-        raise PackingError(f"the plane z = {height:g} cuts no grain of radius {min_radius:g} or more")
-    return Packing(packing.centres[keep][large, :2], radii[large], packing.box[:, :2])
+    lower, upper = packing.box[:, :2]
+    outside = np.linalg.norm(np.maximum(np.maximum(lower - centres, centres - upper), 0.0), axis=1)
+    chosen = (radii >= min_radius) & (outside < radii)
+    if not chosen.any():
+        raise PackingError(f"the plane z = {height:g} cuts no grain of radius {min_radius:g} or more in the box")
+    return Packing(centres[chosen], radii[chosen], packing.box[:, :2])
 
 
 def triangular_lattice(n_columns=8, n_rows=5, half_gap=0.1, radius=1.0, defect_row=None,
@@ -252,11 +257,15 @@ def triangular_lattice(n_columns=8, n_rows=5, half_gap=0.1, radius=1.0, defect_r
     Columns are vertical: column i sits at ``x = x_0 + i * a sqrt(3) / 2``, its
     disks at ``y = j a`` (even i) or ``(j + 1/2) a`` (odd i), ``a = 2 (radius +
     half_gap)``, so every neighbouring pair is separated by a throat of half-gap
-    ``half_gap`` (entry curvature 1 / half_gap, PHYSICS.md).  The box runs from
-    ``clearance`` in front of the first column to ``clearance`` behind the last
-    one along x, and through the centres of the first and last disk of the even
-    columns along y: those mirror planes are symmetry lines of the lattice, so
-    the box stands for an unbounded lattice in y.
+    ``half_gap`` (entry curvature 1 / half_gap, PHYSICS.md).  Along y the box
+    runs through the centres of the first and last disk of the even columns:
+    those mirror planes are symmetry lines of the lattice, so the box stands
+    for a lattice unbounded in y.  Along x it runs through the centres of the
+    first and last column (the default): the inlet face is then the face of
+    a semi-infinite lattice and gas enters straight into the throats between
+    the disks of column 0.  With ``clearance`` it runs instead from
+    ``clearance`` in front of the first disk surfaces to ``clearance`` behind
+    the last ones.
 
     Parameters
     ----------
@@ -306,8 +315,8 @@ def triangular_lattice(n_columns=8, n_rows=5, half_gap=0.1, radius=1.0, defect_r
     return Packing(centres, np.full(len(centres), float(radius)), box)
 
 
-def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defect_shift=(-0.15, 0.1, 0.0),
-                defect_scale=0.8, clearance=0.4):
+def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defect_shift=(0.0, 0.15, 0.0),
+                defect_scale=0.8, clearance=None):
     """Equal spheres in hexagonal close packing, one defect sphere at the inlet moved and shrunk (report, Fig. 8).
 
     Close-packed layers lie in x-y planes and are stacked ABAB along z, the
@@ -318,9 +327,11 @@ def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defe
     shifted by ``(d / (2 sqrt 3), d / 2)`` from layer A.  The y faces pass
     through sphere centres and the z faces through the first and last layer:
     all of them are mirror planes of the hcp lattice, so the box stands for an
-    unbounded crystal across the flow.  Along x the box runs from
-    ``clearance`` in front of the first sphere surface to ``clearance`` behind
-    the last one.
+    unbounded crystal across the flow.  Along x the box runs through the
+    centres of the first and the last row of the A layers (the default: the
+    inlet face is the face of a semi-infinite crystal), or from ``clearance``
+    in front of the first sphere surfaces to ``clearance`` behind the last
+    ones.
 
     Parameters
     ----------
@@ -333,13 +344,15 @@ def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defe
     radius, gap : float
         Sphere radius and gap between neighbours (0: touching, the report's hcp).
     defect : int, optional
-        Index of the defect sphere; default the sphere of the first row of the
-        middle layer nearest the middle of the box in y.
+        Index of the defect sphere; default the sphere of the first row of
+        layer ``n_layers // 2`` nearest the middle of the box in y.
     defect_shift : (float, float, float)
         Displacement of the defect sphere, as a fraction of ``radius``.
     defect_scale : float
         Its radius is ``defect_scale * radius``.
-    clearance : float
+    clearance : float, optional
+        Free space between the inlet/outlet faces and the nearest sphere
+        surfaces (default: none, see above).
 
     Returns
     -------
@@ -360,7 +373,8 @@ def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defe
             for y in np.arange(y0, n_y * d + 1e-9, d):
                 centres.append([i * row_step + shift_x, y, k * layer_step])
     centres = np.array(centres)
-    centres[:, 0] += radius + clearance
+    if clearance is not None:
+        centres[:, 0] += radius + clearance
     radii = np.full(len(centres), float(radius))
     if defect is None:
         middle = centres[:, 2] == (n_layers // 2) * layer_step
@@ -369,7 +383,8 @@ def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defe
         defect = int(candidates[np.argmin(np.abs(centres[candidates, 1] - n_y * d / 2.0))])
     centres[defect] += np.asarray(defect_shift, dtype=float) * radius
     radii[defect] *= defect_scale
-    box = [[0.0, 0.0, 0.0], [centres[:, 0].max() + radius + clearance, n_y * d, (n_layers - 1) * layer_step]]
+    x_end = (n_x - 1) * row_step if clearance is None else centres[:, 0].max() + radius + clearance
+    box = [[0.0, 0.0, 0.0], [x_end, n_y * d, (n_layers - 1) * layer_step]]
     return Packing(centres, radii, box)
 
 

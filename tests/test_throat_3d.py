@@ -135,7 +135,6 @@ def check_entry(records, c_dry, c_wet, c0, haines):
 # narrows the 1-2 gap from 0.2 R to 0.167 R; the full cell y in [0, a] (26.4
 # spacings) has the same defect.  The finer case therefore uses 150/11 = 13.64
 # voxels per radius, where a/2 = 15 spacings and the z mirror misses by 0.02.
-@pytest.mark.slow   # about 50 s
 def test_gap_throat_entry_is_near_msp_and_settles_under_refinement():
     # At 10 voxels per radius the entry lies at 0.885-0.89 x MS-P, just below the band;
     # refined to 13.6 it rises into the band: the value approaches MS-P from below.
@@ -149,6 +148,5 @@ def test_gap_throat_entry_is_near_msp_and_settles_under_refinement():
 # misses sphere 3 by 0.02 spacing, and the MS-P corner menisci (radius 0.088 R)
 # span 1.3 spacings; at 11 voxels per radius (one spacing) the entry drops
 # to 0.90-0.92 x MS-P.
-@pytest.mark.slow   # about 20 s
 def test_touching_throat_entry_is_near_msp():
     check_entry(*measure_entry(0.0, 15))

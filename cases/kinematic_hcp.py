@@ -1,0 +1,88 @@
+"""3D hexagonal close packing with one defect sphere moved and shrunk at the inlet, k0 = 2 grid spacings, R_f = 0.8 (report Figs 8-9).
+
+Unit spheres in hcp (``hcp_packing``: close-packed layers in x-y stacked
+ABAB along z, rows along y, the box faces across the flow on mirror planes
+of the crystal); the defect sphere in the first row of the middle layer is
+shifted by 0.15 radii along y and shrunk to 0.8, an entry point for the
+gas.  Gas enters from x-, water leaves by x+.  The curvature rises from 4.05
+in steps of 0.2 as in the report.  Fixed grains against the kinematic rule
+with the report's k0 = 2 and R_f = 0.8, k0 read as 2 grid spacings of the
+run (0.25 radii at the default 8 voxels per radius).
+
+Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
+47 x 36 x 30 grid): about 9 minutes fixed and 23 movable (with
+``--max-time-steps 1500``) on two busy cores.  Neighbours are 0.2 radii apart (``--gap``), not
+touching as in the report: the three-sphere windows of touching spheres
+(inscribed radius 0.15 R) would need some 20 voxels per radius to be
+resolved, and their entry curvature (MS-P C R = 11.3) lies above what a
+coarse grid holds (about 1/spacing).  With the gap the lattice's windows
+enter near C R = 6.4 (MS-P), so the schedule ends at 8.45, not 13.45.
+
+    python3 cases/kinematic_hcp.py [--out runs/kinematic_hcp] [--smoke]
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _compare  # noqa: E402
+from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.packing import hcp_packing, write_text  # noqa: E402
+
+parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+parser.add_argument("--out", default="runs/kinematic_hcp", help="folder for run files and figures")
+parser.add_argument("--smoke", action="store_true", help="3 rows, coarser grid, steps of 0.5")
+parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 8; smoke 6)")
+parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbouring spheres, in radii")
+parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
+parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
+parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
+args = parser.parse_args()
+
+# The crystal with its defect, the grid and the schedule
+voxels = args.voxels_per_radius or (6.0 if args.smoke else 8.0)
+rows = 3 if args.smoke else 4
+schedule = curvature_schedule(4.05, 8.05, 0.5, +1) if args.smoke else curvature_schedule(4.05, 8.45, 0.2, +1)
+packing = hcp_packing(n_x=rows, n_y=2, n_layers=3, gap=args.gap)
+defect = int(np.argmin(packing.radii))
+os.makedirs(args.out, exist_ok=True)
+write_text(os.path.join(args.out, "packing.txt"), packing)
+spacing = packing.radii.min() / _compare.voxels_for(packing, voxels)
+k0 = args.k0_spacings * spacing
+print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defect} at "
+      f"{np.round(packing.centres[defect], 3).tolist()}, radius {packing.radii[defect]:g}; grid spacing {spacing:.3g}; "
+      f"k0 = {args.k0_spacings:g} grid spacings = {k0:.3g} radii, R_f = {args.rigid_fraction:g}")
+
+# Drainage with fixed grains, then movable grains
+settings = SolverSettings(max_time_steps=args.max_time_steps)
+runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, [k0],
+                                        args.rigid_fraction, settings=settings, reuse=args.reuse)
+_compare.add_branch_counts(runs)
+fixed, movable = runs[0], runs[1]
+_compare.print_table(runs, "hcp with one defect sphere")
+
+# Where the grains moved: displacement at the end, and its direction against the crystal's rows (y)
+displacement = movable.centres[-1] - packing.centres
+moved = np.linalg.norm(displacement, axis=1) > 1e-9
+if moved.any():
+    unit = displacement[moved] / np.linalg.norm(displacement[moved], axis=1)[:, None]
+    print(f"{int(moved.sum())} of {packing.n_grains} spheres moved, by up to "
+          f"{np.linalg.norm(displacement, axis=1).max():.3f}; mean |direction| along x, y, z: "
+          f"{np.round(np.abs(unit).mean(axis=0), 2).tolist()}")
+
+# The report's findings
+findings = _compare.common_findings(fixed, movable)
+findings.append(_compare.Finding(
+    f"k0 = {k0:.3g}: movable grains open few channels (fewer gas branches at percolation than fixed)",
+    movable.percolation is not None and movable.branches < fixed.branches,
+    f"skeleton tips {movable.branches} (movable) vs {fixed.branches} (fixed), junctions {movable.junctions} vs "
+    f"{fixed.junctions}"))
+_compare.print_findings(findings)
+
+# Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation
+_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "hcp with one defect, R_f = 0.8")
+_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"), section_axis=2)
+print(f"run files and figures in {args.out}/ (curves.png, configurations.png: mid-plane of the middle layer)")

@@ -1,0 +1,173 @@
+"""The report's kinematic findings (section 3) on small versions of the cases in ``cases/kinematic_*.py``.
+
+Each test drains one packing with fixed grains and with the kinematic rule
+(``cases/_compare.py`` does the runs and defines the measures) and checks
+one behaviour the report describes:
+
+* movable grains start to drain at a lower C than fixed grains;
+* the movable C-Sw curve is more gradual (smaller largest single-step drop);
+* movable grains end at a higher irreducible water saturation;
+* triangular lattice: fixed grains drain in one jump near the throat
+  curvature 1/h, movable grains open a pathway from the offset disk M;
+* larger k0 makes the effect stronger: drainage starts and percolates at
+  lower (or equal) curvature;
+* 3D random close pack: movable grains form channels (fewer skeleton tips)
+  with a smaller gas/water interface area at percolation.
+
+The small versions are the cases' ``--smoke`` settings (or smaller), so the
+numbers differ from the full cases; the direction of each effect is what
+is checked.
+"""
+import os
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases"))
+import _compare  # noqa: E402
+from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.packing import (cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
+                            triangular_lattice)
+
+LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
+LATTICE_K0 = (0.05, 0.1)        # 0.5 and 1 grid spacings
+LATTICE_DEFECT = 1              # disk M: row 3 // 2 of column 0
+
+
+def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_steps):
+    out = str(tmp_path_factory.mktemp(name))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # unresolved narrow gaps and capped steps: measured, not asserted
+        runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, 0.8, progress=False,
+                                                settings=SolverSettings(max_time_steps=max_time_steps))
+    _compare.add_branch_counts(runs)
+    _compare.print_table(runs, name)
+    return runs
+
+
+@pytest.fixture(scope="module")
+def lattice(tmp_path_factory):
+    packing = triangular_lattice(5, 3, half_gap=LATTICE_HALF_GAP, defect_offset=(0.0, LATTICE_HALF_GAP))
+    return packing, _drain(tmp_path_factory, "lattice", packing, curvature_schedule(1.16, 6.76, 0.4, +1), 10,
+                           LATTICE_K0, 10000)
+
+
+@pytest.fixture(scope="module")
+def rcp3d(tmp_path_factory):
+    packing = random_close_packing(5.0, 3, solid_fraction=0.6, seed=1)
+    # the case's --smoke setting; on this small sample the gas's shape at percolation depends on
+    # the per-step cap (at 2000 time steps, or at 4 voxels per radius, channels do not come out)
+    return packing, _drain(tmp_path_factory, "rcp3d", packing, curvature_schedule(3.0, 11.0, 1.0, +1), 5, (0.3,),
+                           4000)
+
+
+def test_lattice_fixed_grains_drain_in_one_jump_near_throat_curvature(lattice):
+    _, (fixed, *_) = lattice
+    assert fixed.largest_drop >= 0.5
+    assert abs(fixed.largest_drop_at - 1 / LATTICE_HALF_GAP) <= 0.1 / LATTICE_HALF_GAP
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=[f"k0={k}" for k in LATTICE_K0])
+def test_lattice_movable_grains_start_to_drain_at_lower_curvature(lattice, which):
+    _, (fixed, *movable) = lattice
+    assert movable[which].entry is not None
+    assert movable[which].entry < fixed.entry
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=[f"k0={k}" for k in LATTICE_K0])
+def test_lattice_movable_curve_is_more_gradual(lattice, which):
+    _, (fixed, *movable) = lattice
+    assert movable[which].largest_drop < fixed.largest_drop
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=[f"k0={k}" for k in LATTICE_K0])
+def test_lattice_movable_grains_hold_more_water_at_the_end(lattice, which):
+    _, (fixed, *movable) = lattice
+    assert movable[which].final_saturation > fixed.final_saturation
+
+
+def test_lattice_movable_grains_open_a_pathway_from_the_defect(lattice):
+    # The first gas past column 1 (on the node line half-way to column 2) is found there
+    # before fixed grains let any through, and it lies next to M's row
+    packing, (fixed, _, movable) = lattice
+    column_step = 2.0 * (1.0 + LATTICE_HALF_GAP) * np.sqrt(3.0) / 2.0
+    line = int(round(1.5 * column_step / fixed.grid.spacing))
+
+    def first_past(run):
+        return next(i for i in range(len(run.curvature)) if run.gas(i)[line].any())
+
+    first = first_past(movable)
+    assert movable.curvature[first] < fixed.curvature[first_past(fixed)]
+    y = movable.grid.axis_coordinates(1)[movable.gas(first)[line]]
+    lattice_spacing = 2.0 * (1.0 + LATTICE_HALF_GAP)
+    assert np.abs(y - packing.centres[LATTICE_DEFECT, 1]).min() <= 0.5 * lattice_spacing
+    assert movable.percolation is not None
+
+
+def test_lattice_larger_k0_makes_the_effect_stronger(lattice):
+    # The report: drainage occurs at lower curvatures the faster grains move (and is most
+    # gradual at intermediate k0, so neither the largest drop nor the final Sw need be monotone)
+    _, (fixed, small, large) = lattice
+    assert large.entry <= small.entry < fixed.entry
+    assert large.percolation <= small.percolation <= fixed.percolation
+
+
+def test_rcp3d_movable_grains_form_channels(rcp3d):
+    _, (fixed, movable) = rcp3d
+    assert movable.percolation is not None and fixed.percolation is not None
+    assert movable.branches < fixed.branches
+
+
+def test_rcp3d_movable_grains_leave_a_smaller_interface_at_percolation(rcp3d):
+    _, (fixed, movable) = rcp3d
+    assert movable.area_at_percolation < fixed.area_at_percolation
+
+
+def test_rcp3d_common_findings(rcp3d):
+    _, (fixed, movable) = rcp3d
+    failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
+    assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
+
+
+@pytest.fixture(scope="module")
+def section(tmp_path_factory):
+    spheres = random_close_packing(10.0, 3, solid_fraction=0.62, seed=2)
+    packing, _ = remove_near(cross_section(_compare.reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
+                             [0.0, 5.0], 3)
+    return packing, _drain(tmp_path_factory, "section", packing, curvature_schedule(2.48, 8.08, 0.4, +1),
+                           _compare.voxels_for(packing, 8), (0.1,), 10000)
+
+
+SECTION_BLOCKED = ("fixed grains do not drain this section past the hole at the inlet (Sw 0.68 at C = 8.08: "
+                   "its throats are gaps under two grid spacings), so the fixed curve has no jump and its final "
+                   "Sw is not an irreducible saturation; the full case (kinematic_section.py) measures the same")
+
+
+def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
+    _, (fixed, movable) = section
+    assert movable.entry is not None
+    assert _compare.common_findings(fixed, movable)[0].holds
+
+
+@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=False)
+def test_section_movable_curve_is_more_gradual(section):
+    _, (fixed, movable) = section
+    assert movable.largest_drop < fixed.largest_drop
+
+
+@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=False)
+def test_section_movable_grains_hold_more_water_at_the_end(section):
+    _, (fixed, movable) = section
+    assert movable.final_saturation > fixed.final_saturation
+
+
+@pytest.mark.slow
+def test_hcp_common_findings(tmp_path_factory):
+    packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=0.2)
+    voxels = _compare.voxels_for(packing, 6)
+    fixed, movable = _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
+                            (2.0 / 6.0,), 4000)
+    failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
+    assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
