@@ -44,6 +44,8 @@ GRADIENT_TOLERANCE = 0.1  # growth of mean | |grad phi| - 1 | at the interface t
 SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
 BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
+REINIT_NUDGE = 0.02   # node spacings: interface shift that reinitialisation itself causes next to grains
+STILL_FRACTION = 0.01  # ...accepted as rest when the saturation moves 100x less than saturation_tolerance
 TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
 
 
@@ -393,7 +395,11 @@ class PQSSolver:
         has relaxed, the interval test never passes; then the state just
         before one reinitialisation is compared with the state just before
         the previous one (the same phase of the cycle), against the same
-        speed tolerance.
+        speed tolerance; or, since reinitialisation itself nudges the level
+        set by up to ``REINIT_NUDGE`` spacings, the cycle counts as at rest
+        when it moved less than that while the saturation changed by less
+        than ``STILL_FRACTION`` of its tolerance (reinitialisation recurring
+        every two intervals otherwise never lets a resting interface pass).
         """
         s = self.settings
         dx = self.grid.spacing
@@ -452,8 +458,9 @@ class PQSSolver:
                 moved = interface_displacement(cycle_start, current, band, strides, lower, upper, dx)
                 LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, dSw %.3g",
                           cycle_steps, moved, abs(saturation - cycle_saturation))
-                if moved < threshold * cycle_steps / interval and \
-                        abs(saturation - cycle_saturation) < s.saturation_tolerance:
+                cycle_change = abs(saturation - cycle_saturation)
+                if (moved < threshold * cycle_steps / interval and cycle_change < s.saturation_tolerance) or \
+                        (moved < REINIT_NUDGE and cycle_change < STILL_FRACTION * s.saturation_tolerance):
                     converged = True
                     break
             cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
