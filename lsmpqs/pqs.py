@@ -143,6 +143,7 @@ class PQSSolver:
         self.gas_lock = np.full(self.grid.shape, np.inf)
         self.gas_source = None if gas_source is None else np.asarray(gas_source, dtype=float)
         self._gas_reservoir = self._source_distance()
+        self._source_nodes = self._find_source_nodes()  # fixed for the run; every trapping check uses it
         self._water_reservoir = -self._reservoir_distance(self.outlet)
         phi = np.minimum(self.layout.interior(self._gas_reservoir), self._outer)
         if initial_gas is not None:
@@ -206,6 +207,9 @@ class PQSSolver:
 
     def source_nodes(self):
         """Boolean mask of the nodes gas can be connected to: the inlet face and the injection region."""
+        return self._source_nodes
+
+    def _find_source_nodes(self):
         nodes = np.zeros(self.grid.shape, dtype=bool)
         if self.inlet is not None:
             nodes |= face_mask(self.grid.shape, self.inlet)
