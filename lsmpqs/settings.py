@@ -20,7 +20,13 @@ class SolverSettings:
     runge_kutta : {2, 3}
         Order of the TVD Runge-Kutta time stepping.
     cfl : float
-        Fraction of the explicit stability limit used as time step.
+        Time step dt = cfl / (|C| / dx + 2 d / dx^2) (``levelset.cfl_time_step``).
+        The default 1 is inside the explicit limit: the central-difference
+        curvature term's largest eigenvalue is about 4 (d - 1) / dx^2 (it
+        diffuses along the interface only), so dt = dx^2 / (2 d) is 2/3 of
+        the Runge-Kutta limit in 3D and 1/2 in 2D.  0.5 halves the step and
+        doubles the cost with the same converged answers
+        (``benchmarks/accuracy_cost.py``).
     band_width : float
         Half-width of the narrow band of evolved nodes, in node spacings.
     narrow_band : bool
@@ -52,7 +58,7 @@ class SolverSettings:
 
     scheme: str = "weno5"
     runge_kutta: int = 2
-    cfl: float = 0.5
+    cfl: float = 1.0
     band_width: float = 5.0
     narrow_band: bool = True
     reinit_iterations: int = 8

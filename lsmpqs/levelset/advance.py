@@ -20,7 +20,12 @@ RUNGE_KUTTA_STAGES = {2: (0.0, 0.5), 3: (0.0, 0.75, 1.0 / 3.0)}
 
 
 def cfl_time_step(curvature, spacing, dim, cfl):
-    """dt = cfl / (|C| / dx + 2 b d / dx^2), the explicit stability limit (b = 1)."""
+    """dt = cfl / (|C| / dx + 2 b d / dx^2) (b = 1).
+
+    At cfl = 1 this is the forward-Euler limit of the full Laplacian; the
+    curvature term only diffuses along the interface, so it is a safe step
+    (see ``SolverSettings.cfl``).
+    """
     return cfl / (abs(curvature) / spacing + 2.0 * dim / spacing ** 2)
 
 
