@@ -189,7 +189,7 @@ class PQSSolver:
             bound[ghosts] = reservoir[ghosts]
         self._lower, self._upper = lower, upper
         self._phi = self.layout.pad(phi)
-        self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
+        self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
 
     def _reservoir_faces(self):
         return [face for face in (self.inlet, self.outlet) if face is not None]
