@@ -382,7 +382,8 @@ def throat2d_rows():
               "scheme": ["eno2"],
               "speed_tolerance": [3e-2, 3e-3] if QUICK else [1e-1, 3e-2, 3e-3, 1e-3],
               "curvature_step": [0.01, 0.05] if QUICK else [0.005, 0.01, 0.05],
-              "narrow_band": [False]}
+              "narrow_band": [False],
+              "cfl": [0.5]}
     if not QUICK:
         values.update({"runge_kutta": [3], "morphological_start": [False]})
     variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
@@ -407,7 +408,8 @@ def throat3d_rows():
               "scheme": ["eno2"],
               "speed_tolerance": [3e-2] if QUICK else [3e-2, 3e-3],
               "curvature_step": [0.05] if QUICK else [0.01, 0.05],
-              "narrow_band": [] if QUICK else [False]}
+              "narrow_band": [] if QUICK else [False],
+              "cfl": [0.5]}
     variants = knob_variants(default, values)
 
     def run(setting):
@@ -431,7 +433,8 @@ def pack3d_rows():
               "scheme": [] if QUICK else ["eno2"],
               "speed_tolerance": [3e-2] if QUICK else [3e-2, 3e-3],
               "curvature_step": [] if QUICK else [0.25, 1.0],
-              "narrow_band": [] if QUICK else [False]}
+              "narrow_band": [] if QUICK else [False],
+              "cfl": [0.5]}
     variants = knob_variants(default, values)
     reference = replace(default, voxels=4 if QUICK else 6)
     rows, ref = sweep(f"3D pack ({packing.n_grains} spheres), C-Sw curve and forces against the finest",
