@@ -6,13 +6,16 @@ steps, wall time, its split into level-set time, reinitialisation and
 connectivity, and nanoseconds per node update (one node, one Runge-Kutta
 stage).  With ``--compare`` the solver also runs without its morphological
 start on the same packing in the same process, and the wall-time ratio of
-the two is printed.
+the two is printed.  After each packing, the time step (both Runge-Kutta
+stages, the parallel kernel) is timed from the final state on one thread
+and on all of numba's threads, and their ratio printed.
 
     python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D]
 """
 import argparse
 import time
 
+import numba
 import numpy as np
 
 from lsmpqs import Packing, PQSSolver, SolverSettings
@@ -46,6 +49,22 @@ def run(packing, voxels, schedule, morphological_start):
     return solver, records, time.perf_counter() - started
 
 
+def time_step_seconds(solver, curvature, threads, repeats=20):
+    """Seconds per time step (both Runge-Kutta stages) on ``threads`` threads, from the current state."""
+    band = solver._reinitialise()
+    state = solver.state()
+    dt = 0.1 * solver.grid.spacing ** 2
+    numba.set_num_threads(threads)
+    solver._time_step(curvature, dt, band)  # compiled and warm
+    started = time.perf_counter()
+    for _ in range(repeats):
+        solver._time_step(curvature, dt, band)
+    seconds = (time.perf_counter() - started) / repeats
+    solver.restore(state)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return seconds, band.shape[0]
+
+
 print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
       f"{'reinit':>7} {'connect':>7} {'ns/update':>9}  converged")
 for name, packing, voxels, schedule in CASES:
@@ -62,6 +81,11 @@ for name, packing, voxels, schedule in CASES:
                   f"{r.connectivity_seconds:7.2f} {ns:9.1f}  {r.converged}", flush=True)
     print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
           f"{totals[True]:.1f} s", flush=True)
+    threads = numba.config.NUMBA_NUM_THREADS
+    one, band = time_step_seconds(solver, schedule[-1], 1)
+    many, _ = time_step_seconds(solver, schedule[-1], threads)
+    print(f"{name}: time step on {band:,} band nodes: {1e3 * one:.1f} ms on 1 thread, "
+          f"{1e3 * many:.1f} ms on {threads}; ratio {one / many:.2f}", flush=True)
     if args.compare:
         print(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
               f"ratio {totals[False] / totals[True]:.2f}", flush=True)

@@ -1,4 +1,5 @@
 """Each numba kernel against a slow numpy reference or an analytic value on a small grid."""
+import numba
 import numpy as np
 import pytest
 
@@ -100,3 +101,25 @@ def test_reinitialisation_restores_distance_and_keeps_the_interface():
     moved = interface_displacement(distorted.ravel(), phi.ravel(), nodes, layout.strides,
                                    np.full(phi.size, -np.inf), np.full(phi.size, np.inf), grid.spacing)
     assert moved < 0.02
+
+
+def test_time_step_kernel_gives_the_same_bits_on_any_number_of_threads():
+    # pqs_stage splits the band into blocks run in parallel; each node reads only the source
+    # field, so the result must not depend on the thread count (run files are bit-for-bit
+    # reproducible on machines with different core counts)
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has one thread here: nothing to compare")
+    grid, layout, phi = _sphere_field(3, n=41)
+    noisy = phi + 0.01 * grid.spacing * np.random.default_rng(3).standard_normal(phi.shape)
+    band = layout.interior_index  # 41^3 nodes: many blocks
+    low, high = np.full(noisy.size, -np.inf), np.full(noisy.size, np.inf)
+    results = []
+    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+        numba.set_num_threads(threads)
+        out = noisy.ravel().copy()
+        pqs_stage(noisy.ravel(), noisy.ravel(), out, 0.5, band, layout.strides, grid.spacing, 1e-4, 2.0, WENO5,
+                  low, high)
+        results.append(out)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert not np.array_equal(results[0], noisy.ravel())
+    assert np.array_equal(results[0], results[1])

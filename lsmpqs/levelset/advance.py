@@ -11,12 +11,13 @@ units of length squared.
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .stencils import curvature_and_gradient, godunov_term, one_sided_differences
 
 # (weight of the step's starting field) for each stage of SSP Runge-Kutta
 RUNGE_KUTTA_STAGES = {2: (0.0, 0.5), 3: (0.0, 0.75, 1.0 / 3.0)}
+BLOCK = 4096  # band nodes per parallel work item
 
 
 def cfl_time_step(curvature, spacing, dim, cfl):
@@ -29,29 +30,34 @@ def cfl_time_step(curvature, spacing, dim, cfl):
     return cfl / (abs(curvature) / spacing + 2.0 * dim / spacing ** 2)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def pqs_stage(source, base, out, alpha, band, strides, spacing, dt, curvature, scheme, lower, upper):
     """One Runge-Kutta stage on the band nodes.
 
     ``out[p] = clamp(alpha * base[p] + (1 - alpha) * (source[p] + dt * L(source)[p]))``
     with ``L = -(C - kappa) |grad phi|``.  ``out`` may be ``base`` but not ``source``.
     The curvature is clamped to one per node spacing, the largest a grid resolves.
+    Every node depends only on ``source`` and itself, so blocks of the band
+    run on all of numba's threads (``NUMBA_NUM_THREADS``) with the same
+    result, bit for bit, as one thread.
     """
-    gradient = np.zeros(3)
-    hessian = np.zeros((3, 3))
     inv_dx = 1.0 / spacing
     expanding = curvature > 0.0
-    for j in range(band.shape[0]):
-        p = band[j]
-        upwind_sq = 0.0
-        for k in range(strides.shape[0]):
-            backward, forward = one_sided_differences(source, p, strides[k], scheme)
-            upwind_sq += godunov_term(backward, forward, expanding)
-        kappa, norm = curvature_and_gradient(source, p, strides, gradient, hessian)
-        kappa = min(max(kappa, -1.0), 1.0) * inv_dx
-        rate = (-curvature * math.sqrt(upwind_sq) + kappa * norm) * inv_dx
-        value = alpha * base[p] + (1.0 - alpha) * (source[p] + dt * rate)
-        out[p] = max(min(value, upper[p]), lower[p])
+    count = band.shape[0]
+    for block in prange((count + BLOCK - 1) // BLOCK):
+        gradient = np.zeros(3)
+        hessian = np.zeros((3, 3))
+        for j in range(block * BLOCK, min(count, (block + 1) * BLOCK)):
+            p = band[j]
+            upwind_sq = 0.0
+            for k in range(strides.shape[0]):
+                backward, forward = one_sided_differences(source, p, strides[k], scheme)
+                upwind_sq += godunov_term(backward, forward, expanding)
+            kappa, norm = curvature_and_gradient(source, p, strides, gradient, hessian)
+            kappa = min(max(kappa, -1.0), 1.0) * inv_dx
+            rate = (-curvature * math.sqrt(upwind_sq) + kappa * norm) * inv_dx
+            value = alpha * base[p] + (1.0 - alpha) * (source[p] + dt * rate)
+            out[p] = max(min(value, upper[p]), lower[p])
 
 
 @njit(cache=True)
