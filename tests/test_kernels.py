@@ -103,10 +103,10 @@ def test_reinitialisation_restores_distance_and_keeps_the_interface():
     assert moved < 0.02
 
 
-def test_time_step_kernel_gives_the_same_bits_on_any_number_of_threads():
-    # pqs_stage splits the band into blocks run in parallel; each node reads only the source
-    # field, so the result must not depend on the thread count (run files are bit-for-bit
-    # reproducible on machines with different core counts)
+def test_parallel_kernels_give_the_same_bits_on_any_number_of_threads():
+    # pqs_stage and reinitialise_step split their nodes into blocks run in parallel; each node
+    # reads only the source field, so the result must not depend on the thread count (run files
+    # are bit-for-bit reproducible on machines with different core counts)
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("numba has one thread here: nothing to compare")
     grid, layout, phi = _sphere_field(3, n=41)
@@ -119,7 +119,12 @@ def test_time_step_kernel_gives_the_same_bits_on_any_number_of_threads():
         out = noisy.ravel().copy()
         pqs_stage(noisy.ravel(), noisy.ravel(), out, 0.5, band, layout.strides, grid.spacing, 1e-4, 2.0, WENO5,
                   low, high)
-        results.append(out)
+        near, distance = np.empty(band.shape[0], dtype=np.bool_), np.empty(band.shape[0])
+        subcell_distances(noisy.ravel(), band, layout.strides, near, distance)
+        reinitialised = noisy.ravel().copy()
+        reinitialise_step(noisy.ravel(), reinitialised, noisy.ravel(), band, near, distance, layout.strides,
+                          grid.spacing, 0.3 * grid.spacing, WENO5)
+        results.append(np.concatenate([out, reinitialised]))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    assert not np.array_equal(results[0], noisy.ravel())
+    assert not np.array_equal(results[0], np.concatenate([noisy.ravel()] * 2))
     assert np.array_equal(results[0], results[1])

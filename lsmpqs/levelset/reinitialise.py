@@ -7,8 +7,9 @@ to second order.
 """
 import math
 
-from numba import njit
+from numba import njit, prange
 
+from .advance import BLOCK
 from .stencils import godunov_term, one_sided_differences
 
 
@@ -32,23 +33,27 @@ def subcell_distances(phi0, nodes, strides, near, distance):
         distance[j] = centre / math.sqrt(norm_sq) if is_near else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def reinitialise_step(source, out, phi0, nodes, near, distance, strides, spacing, dtau, scheme):
     """One forward-Euler pseudo-time step of reinitialisation on ``nodes``.
 
     ``distance`` is in node units (from ``subcell_distances``); ``dtau`` in length.
+    Each node reads only ``source`` and its own data, so blocks of nodes run
+    in parallel with the result of one thread, bit for bit (as ``pqs_stage``).
     """
     inv_dx = 1.0 / spacing
-    for j in range(nodes.shape[0]):
-        p = nodes[j]
-        value = source[p]
-        sign = 1.0 if phi0[p] > 0.0 else (-1.0 if phi0[p] < 0.0 else 0.0)
-        if near[j]:
-            rate = -(sign * abs(value) * inv_dx - distance[j])
-        else:
-            norm_sq = 0.0
-            for k in range(strides.shape[0]):
-                backward, forward = one_sided_differences(source, p, strides[k], scheme)
-                norm_sq += godunov_term(backward, forward, sign > 0.0)
-            rate = -sign * (math.sqrt(norm_sq) * inv_dx - 1.0)
-        out[p] = value + dtau * rate
+    count = nodes.shape[0]
+    for block in prange((count + BLOCK - 1) // BLOCK):
+        for j in range(block * BLOCK, min(count, (block + 1) * BLOCK)):
+            p = nodes[j]
+            value = source[p]
+            sign = 1.0 if phi0[p] > 0.0 else (-1.0 if phi0[p] < 0.0 else 0.0)
+            if near[j]:
+                rate = -(sign * abs(value) * inv_dx - distance[j])
+            else:
+                norm_sq = 0.0
+                for k in range(strides.shape[0]):
+                    backward, forward = one_sided_differences(source, p, strides[k], scheme)
+                    norm_sq += godunov_term(backward, forward, sign > 0.0)
+                rate = -sign * (math.sqrt(norm_sq) * inv_dx - 1.0)
+            out[p] = value + dtau * rate
