@@ -142,7 +142,10 @@ def section(tmp_path_factory):
 
 SECTION_BLOCKED = ("fixed grains do not drain this section past the hole at the inlet (Sw 0.68 at C = 8.08: "
                    "its throats are gaps under two grid spacings), so the fixed curve has no jump and its final "
-                   "Sw is not an irreducible saturation; the full case (kinematic_section.py) measures the same")
+                   "Sw is not an irreducible saturation; the full case (kinematic_section.py) measures the same. "
+                   "Nor is it only resolution: on a section whose fixed grains percolate (seed 7, same size and "
+                   "grid: at C = 4.88) fixed grains end wetter (Sw 0.47 against 0.38), since the kinematic rule "
+                   "opens gaps that fixed grains keep closed")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -151,13 +154,13 @@ def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
     assert _compare.common_findings(fixed, movable)[0].holds
 
 
-@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=False)
+@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=True)
 def test_section_movable_curve_is_more_gradual(section):
     _, (fixed, movable) = section
     assert movable.largest_drop < fixed.largest_drop
 
 
-@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=False)
+@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=True)
 def test_section_movable_grains_hold_more_water_at_the_end(section):
     _, (fixed, movable) = section
     assert movable.final_saturation > fixed.final_saturation
