@@ -45,7 +45,7 @@ SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not me
 BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
 REINIT_NUDGE = 0.02   # node spacings: interface shift that reinitialisation itself causes next to grains
-STILL_FRACTION = 0.01  # ...accepted as rest when the saturation moves 100x less than saturation_tolerance
+MEAN_FRACTION = 0.1   # ...accepted as rest when the mean motion is 10x below the speed tolerance
 TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
 
 
@@ -401,9 +401,12 @@ class PQSSolver:
         the previous one (the same phase of the cycle), against the same
         speed tolerance; or, since reinitialisation itself nudges the level
         set by up to ``REINIT_NUDGE`` spacings, the cycle counts as at rest
-        when it moved less than that while the saturation changed by less
-        than ``STILL_FRACTION`` of its tolerance (reinitialisation recurring
+        when no edge moved more than that while the interface as a whole,
+        the volume it swept spread over its area, moved ``MEAN_FRACTION``
+        times slower than the speed tolerance (reinitialisation recurring
         every two intervals otherwise never lets a resting interface pass).
+        The mean motion, unlike the saturation change, does not grow with
+        the sample.
         """
         s = self.settings
         dx = self.grid.spacing
@@ -460,11 +463,14 @@ class PQSSolver:
                 continue
             if cycle_start is not None and not relocked:
                 moved = interface_displacement(cycle_start, current, band, strides, lower, upper, dx)
-                LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, dSw %.3g",
-                          cycle_steps, moved, abs(saturation - cycle_saturation))
                 cycle_change = abs(saturation - cycle_saturation)
-                if (moved < threshold * cycle_steps / interval and cycle_change < s.saturation_tolerance) or \
-                        (moved < REINIT_NUDGE and cycle_change < STILL_FRACTION * s.saturation_tolerance):
+                cycle_threshold = threshold * cycle_steps / interval
+                mean_motion = np.nan
+                if moved < REINIT_NUDGE:  # in spacings: swept volume over area
+                    mean_motion = cycle_change * self._pore_volume / (max(self.interface_area(), 1e-300) * dx)
+                LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
+                          "below %.3g), dSw %.3g", cycle_steps, moved, mean_motion, cycle_threshold, cycle_change)
+                if (moved < cycle_threshold and cycle_change < s.saturation_tolerance) or mean_motion < MEAN_FRACTION * cycle_threshold:
                     converged = True
                     break
             cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
