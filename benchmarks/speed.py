@@ -37,7 +37,7 @@ def open_disk_packing():
 CASES = [
     # name, packing, voxels per radius, curvatures (1/radius)
     ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
-    ("2D, 300 disks", open_disk_packing(), 4 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
+    ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
 ]
 
 
@@ -82,10 +82,11 @@ for name, packing, voxels, schedule in CASES:
     print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
           f"{totals[True]:.1f} s", flush=True)
     threads = numba.config.NUMBA_NUM_THREADS
-    one, band = time_step_seconds(solver, schedule[-1], 1)
-    many, _ = time_step_seconds(solver, schedule[-1], threads)
-    print(f"{name}: time step on {band:,} band nodes: {1e3 * one:.1f} ms on 1 thread, "
-          f"{1e3 * many:.1f} ms on {threads}; ratio {one / many:.2f}", flush=True)
+    if threads > 1:
+        one, band = time_step_seconds(solver, schedule[-1], 1)
+        many, _ = time_step_seconds(solver, schedule[-1], threads)
+        print(f"{name}: time step on {band:,} band nodes: {1e3 * one:.1f} ms on 1 thread, "
+              f"{1e3 * many:.1f} ms on {threads}; ratio {one / many:.2f}", flush=True)
     if args.compare:
         print(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
               f"ratio {totals[False] / totals[True]:.2f}", flush=True)

@@ -484,7 +484,8 @@ class PQSSolver:
         if not converged:
             warnings.warn(f"the interface did not come to rest at C = {curvature:g} within "
                           f"{max_steps} time steps (largest motion {moved:.3g} node spacings "
-                          f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances",
+                          f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances, "
+                          "or on a grid that does not resolve the throats lower cfl to 0.5",
                           stacklevel=2)
         tick = time.perf_counter()
         spans = self.percolated()
