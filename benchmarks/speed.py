@@ -49,17 +49,23 @@ def run(packing, voxels, schedule, morphological_start):
     return solver, records, time.perf_counter() - started
 
 
-def time_step_seconds(solver, curvature, threads, repeats=20):
-    """Seconds per time step (both Runge-Kutta stages) on ``threads`` threads, from the current state."""
+def time_step_seconds(solver, curvature, thread_counts, repeats=20):
+    """Seconds per time step (both Runge-Kutta stages) for each thread count, from the current state.
+
+    Returns the seconds by thread count and the band size; the solver's state is put back.
+    """
     band = solver._reinitialise()
     state = solver.state()
     dt = 0.1 * solver.grid.spacing ** 2
-    numba.set_num_threads(threads)
-    solver._time_step(curvature, dt, band)  # compiled and warm
-    started = time.perf_counter()
-    for _ in range(repeats):
-        solver._time_step(curvature, dt, band)
-    seconds = (time.perf_counter() - started) / repeats
+    seconds = {}
+    for threads in thread_counts:
+        numba.set_num_threads(threads)
+        solver.restore(state)
+        solver._time_step(curvature, dt, band)  # compiled and warm
+        started = time.perf_counter()
+        for _ in range(repeats):
+            solver._time_step(curvature, dt, band)
+        seconds[threads] = (time.perf_counter() - started) / repeats
     solver.restore(state)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return seconds, band.shape[0]
@@ -83,10 +89,9 @@ for name, packing, voxels, schedule in CASES:
           f"{totals[True]:.1f} s", flush=True)
     threads = numba.config.NUMBA_NUM_THREADS
     if threads > 1:
-        one, band = time_step_seconds(solver, schedule[-1], 1)
-        many, _ = time_step_seconds(solver, schedule[-1], threads)
-        print(f"{name}: time step on {band:,} band nodes: {1e3 * one:.1f} ms on 1 thread, "
-              f"{1e3 * many:.1f} ms on {threads}; ratio {one / many:.2f}", flush=True)
+        seconds, band = time_step_seconds(solver, schedule[-1], (1, threads))
+        print(f"{name}: time step on {band:,} band nodes: {1e3 * seconds[1]:.1f} ms on 1 thread, "
+              f"{1e3 * seconds[threads]:.1f} ms on {threads}; ratio {seconds[1] / seconds[threads]:.2f}", flush=True)
     if args.compare:
         print(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
               f"ratio {totals[False] / totals[True]:.2f}", flush=True)

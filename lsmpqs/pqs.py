@@ -470,7 +470,8 @@ class PQSSolver:
                     mean_motion = cycle_change * self._pore_volume / (max(self.interface_area(), 1e-300) * dx)
                 LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
                           "below %.3g), dSw %.3g", cycle_steps, moved, mean_motion, cycle_threshold, cycle_change)
-                if (moved < cycle_threshold and cycle_change < s.saturation_tolerance) or mean_motion < MEAN_FRACTION * cycle_threshold:
+                if (moved < cycle_threshold and cycle_change < s.saturation_tolerance) or \
+                        mean_motion < MEAN_FRACTION * cycle_threshold:
                     converged = True
                     break
             cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
