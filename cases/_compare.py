@@ -30,6 +30,15 @@ branches
     percolation, the planes next to the inlet left out: one straight channel
     has one tip, a ramified, branching gas many.  Junctions are the clusters
     of skeleton nodes with three or more neighbours.
+gas volume
+    Volume of the inlet-connected gas at percolation (the body the skeleton
+    is taken from).
+specific interface area, branch density
+    Interface area and skeleton tips at percolation per unit gas volume:
+    measures of the gas's shape, not of its size.  Movable grains drain
+    earlier, so at percolation their gas is larger, and a larger body has
+    more area and more tips whatever its shape; a channel has little area
+    and few tips for its volume, a ramified gas of thin branches much.
 pathways
     Separate pieces of inlet-connected gas in a node plane (2D: a line)
     across the flow: how many channels the gas advances in.
@@ -74,6 +83,7 @@ class Run:
     reference: float = None        # Sw of the first equilibration on the original packing (module doc)
     branches: int = None
     junctions: int = None
+    gas_volume: float = None       # inlet-connected gas at percolation (module doc)
     extra: dict = field(default_factory=dict)
 
     @property
@@ -133,6 +143,16 @@ class Run:
     def area_at_percolation(self):
         i = self.percolation_index
         return None if i is None else float(self.area[i])
+
+    @property
+    def specific_area_at_percolation(self):
+        area = self.area_at_percolation
+        return None if area is None else area / self.gas_volume
+
+    @property
+    def branch_density(self):
+        """Skeleton tips at percolation (or the last step) per unit gas volume."""
+        return self.branches / self.gas_volume
 
     def snapshot(self, index):
         """phi after step ``index`` (the run must store every step: field_stride 1)."""
@@ -250,15 +270,17 @@ def pathways(gas, index):
     return int(count)
 
 
-def add_branch_counts(runs):
-    """Skeleton tips and junctions at percolation (or the last step) for each run."""
+def add_shape_measures(runs):
+    """Skeleton tips, junctions and gas volume at percolation (or the last step) for each run."""
     for run in runs:
-        run.branches, run.junctions = skeleton_counts(run.gas(run.shown_index))
+        gas = run.gas(run.shown_index)
+        run.branches, run.junctions = skeleton_counts(gas)
+        run.gas_volume = float(gas.sum()) * run.grid.spacing ** run.grid.dim
 
 
 # --- report ----------------------------------------------------------------------------------
 
-def _fmt(value, spec=".3g"):
+def fmt(value, spec=".3g"):
     """``value`` formatted by ``spec``; None as '-', right-aligned to the spec's width."""
     if value is not None:
         return format(value, spec)
@@ -270,12 +292,13 @@ def print_table(runs, title):
     """One line per run with the module doc's measures."""
     print(f"\n{title}")
     print(f"{'run':<22} {'entry C':>8} {'perc. C':>8} {'max dSw':>8} {'at C':>6} {'final Sw':>8} "
-          f"{'area@perc':>9} {'tips':>5} {'junct':>5} {'unconv':>6} {'wall s':>7}")
+          f"{'area@perc':>9} {'gas vol':>7} {'area/vol':>8} {'tips':>5} {'tips/vol':>8} {'junct':>5} "
+          f"{'unconv':>6} {'wall s':>7}")
     for r in runs:
-        print(f"{r.label:<22} {_fmt(r.entry, '8.2f')} {_fmt(r.percolation, '8.2f')} {r.largest_drop:8.3f} "
-              f"{r.largest_drop_at:6.2f} {r.final_saturation:8.3f} {_fmt(r.area_at_percolation, '9.2f')} "
-              f"{_fmt(r.branches, '5d')} {_fmt(r.junctions, '5d')} {int((~r.converged).sum()):6d} "
-              f"{r.wall_seconds:7.0f}")
+        print(f"{r.label:<22} {fmt(r.entry, '8.2f')} {fmt(r.percolation, '8.2f')} {r.largest_drop:8.3f} "
+              f"{r.largest_drop_at:6.2f} {r.final_saturation:8.3f} {fmt(r.area_at_percolation, '9.2f')} "
+              f"{r.gas_volume:7.1f} {fmt(r.specific_area_at_percolation, '8.3f')} {r.branches:5d} "
+              f"{r.branch_density:8.3f} {r.junctions:5d} {int((~r.converged).sum()):6d} {r.wall_seconds:7.0f}")
 
 
 @dataclass
@@ -298,7 +321,7 @@ def common_findings(fixed, movable):
     return [
         Finding(f"{tag}: movable grains start to drain at a lower C than fixed grains",
                 _lower(movable.entry, fixed.entry),
-                f"entry C {_fmt(movable.entry)} (movable) vs {_fmt(fixed.entry)} (fixed)"),
+                f"entry C {fmt(movable.entry)} (movable) vs {fmt(fixed.entry)} (fixed)"),
         Finding(f"{tag}: the movable C-Sw curve is more gradual (smaller largest single-step drop)",
                 movable.largest_drop < fixed.largest_drop,
                 f"largest Sw drop {movable.largest_drop:.3f} at C = {movable.largest_drop_at:.2f} (movable) vs "

@@ -60,7 +60,7 @@ print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defe
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, [k0],
                                         args.rigid_fraction, settings=settings, reuse=args.reuse)
-_compare.add_branch_counts(runs)
+_compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1]
 _compare.print_table(runs, "hcp with one defect sphere")
 

@@ -56,7 +56,7 @@ print(f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, args.k0, args.rigid_fraction,
                                         settings=settings, reuse=args.reuse)
-_compare.add_branch_counts(runs)
+_compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "triangular lattice with one offset disk")
 

@@ -7,14 +7,17 @@ from the face x-, water leaves by x+, the four other faces are closed
 mirror planes (the report closed them too).  Fixed grains, then the
 report's kinematic rule for each k0 at R_f = 0.8, on the same schedule.
 
+The curvature rises from 3 in steps of 0.2, the report's step (Fig. 7:
+C6 = 5.38, C7 = 5.58); in steps of 0.5 every run percolates at the same
+step and the gas at percolation cannot be told apart.
+
 Kept affordable on purpose: about 50 spheres and 5 nodes per radius (a
-36^3 grid); still, the fixed run takes about 11 minutes and each movable
-run 14-23 minutes on two busy cores (steps where grains move rarely come to
-rest within the cap: ``--max-time-steps``, 1500 for the movable runs
-measured); the report's runs were larger and finer.  The narrowest gaps between spheres are not resolved at this grid
+36^3 grid): about 7 minutes for the fixed run and 5-11 for each movable
+one, two runs at a time on two cores; the report's runs were larger and
+finer.  The narrowest gaps between spheres are not resolved at this grid
 (the solver warns), which shifts entry curvatures but treats fixed and
 movable grains alike.  k0 is a length: the defaults 0.1, 0.2, 0.4 radii are
-0.6, 1.2 and 2.4 grid spacings here, or 1, 2 and 4 spacings of a 10
+0.5, 1 and 2 grid spacings here, or 1, 2 and 4 spacings of a 10
 voxels-per-radius grid (the report's grid units are unknown).
 
     python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4]
@@ -47,7 +50,7 @@ args = parser.parse_args()
 side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
-schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.5, +1)
+schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
 packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
 os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
@@ -62,35 +65,45 @@ print(f"{inside} spheres centred in a cube of side {side:g} (+{packing.n_grains 
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, k0s, args.rigid_fraction,
                                         settings=settings, reuse=args.reuse)
-_compare.add_branch_counts(runs)
+_compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "3D random close pack")
 
-# The report's findings: the common three, channels instead of a ramified gas, and the trend with k0
+# The report's findings: the common three, channels instead of a ramified gas, and the trend with k0.
+# The gas's shape is compared per unit gas volume (_compare's module doc): movable grains percolate
+# with more gas, and a larger body has more tips and area whatever its shape.
 findings = []
 for r in movable:
     findings += _compare.common_findings(fixed, r)
+    percolated = r.percolation is not None and fixed.percolation is not None
     findings.append(_compare.Finding(
-        f"k0 = {r.k0:g}: movable grains form channels (fewer gas branches at percolation)",
-        r.percolation is not None and r.branches < fixed.branches,
-        f"skeleton tips {r.branches} (movable) vs {fixed.branches} (fixed); junctions {r.junctions} vs "
-        f"{fixed.junctions}; percolation C {r.percolation} vs {fixed.percolation}"))
+        f"k0 = {r.k0:g}: movable grains form channels (fewer gas branches per gas volume at percolation)",
+        percolated and r.branch_density < fixed.branch_density,
+        f"skeleton tips per volume {r.branch_density:.3f} (movable) vs {fixed.branch_density:.3f} (fixed): "
+        f"tips {r.branches} vs {fixed.branches}, gas volume {r.gas_volume:.1f} vs {fixed.gas_volume:.1f}; "
+        f"percolation C {r.percolation} vs {fixed.percolation}"))
     findings.append(_compare.Finding(
-        f"k0 = {r.k0:g}: smaller gas/water interface area at percolation",
-        r.percolation is not None and fixed.percolation is not None
-        and r.area_at_percolation < fixed.area_at_percolation,
-        f"area {r.area_at_percolation} (movable) vs {fixed.area_at_percolation} (fixed)"))
+        f"k0 = {r.k0:g}: smaller gas/water interface area per gas volume at percolation",
+        percolated and r.specific_area_at_percolation < fixed.specific_area_at_percolation,
+        f"area per volume {_compare.fmt(r.specific_area_at_percolation)} (movable) vs "
+        f"{_compare.fmt(fixed.specific_area_at_percolation)} (fixed): area {_compare.fmt(r.area_at_percolation)} "
+        f"vs {_compare.fmt(fixed.area_at_percolation)}"))
 if len(movable) > 1:
     # The report: drainage occurs at lower curvatures the faster grains move, and is most gradual
-    # at intermediate k0; so the trend checked is that of the entry and percolation curvatures
+    # at intermediate k0; so the trend checked is that of the entry and percolation curvatures,
+    # and of the channels' compactness (area per gas volume at percolation)
     ordered = sorted(movable, key=lambda r: r.k0)
     entries = [np.inf if r.entry is None else r.entry for r in ordered]
     percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
+    specific_areas = [np.inf if r.percolation is None else r.specific_area_at_percolation for r in ordered]
     findings.append(_compare.Finding(
-        "larger k0 makes the effect stronger (entry and percolation C fall with k0)",
-        bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)),
-        "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}; "
-        "(not checked) largest drop " + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
+        "larger k0 makes the effect stronger (entry and percolation C, and area per gas volume at "
+        "percolation, fall with k0)",
+        bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)
+             and np.all(np.diff(specific_areas) < 0)),
+        "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}, "
+        "area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas) + "; (not checked) largest drop "
+        + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
         + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
 _compare.print_findings(findings)
 

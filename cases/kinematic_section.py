@@ -6,8 +6,19 @@ the plane cuts have radius 1 or less (those under ``--min-radius`` are
 dropped, the grid would not resolve them).  The three disks nearest the
 middle of the inlet face are removed, the preferred region where grain
 displacement starts.  Gas enters from the left, water leaves at the right.
-The curvature rises from 2.48 in steps of 0.2, as in the report; fixed
-grains against the report's kinematic rule (k0, R_f = 0.8).
+The curvature rises from 2.48 in steps of 0.2, as in the report, to 12.08,
+where fixed grains have drained all but throats narrower than about 0.08
+radii; fixed grains against the report's kinematic rule (k0, R_f = 0.8).
+
+The section must let fixed grains through for the comparison to mean
+anything, and few sections of a dense pack do within the range a grid
+holds (C up to about 1/spacing).  The curvature at which balls of radius
+1/C first pass from inlet to outlet (30 nodes per radius, exact distances
+to the disks), seeds 0-9: at side 10, 40+, 29.2, 12.5, 26.0, 10.4, 30.6,
+9.3, 5.6, 40+, 18.4; at side 14, 31.6, 25.0, 21.8, 5.8, 18.0, 15.3, 9.4,
+12.9, 29.1, 33.8.  The default is the most open of them, seed 7 at side 10
+(5.6; fixed grains percolate at C = 5.28 on the 12-node grid); seed 2 at
+side 14, the default of earlier versions, needs 21.8.
 
 k0 is a length (largest grain step per curvature step); the default 0.1 is
 1.2 grid spacings at the default 12 voxels per unit radius (the report's
@@ -26,12 +37,12 @@ from lsmpqs.packing import cross_section, random_close_packing, remove_near, wri
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_section", help="folder for run files and figures")
-parser.add_argument("--smoke", action="store_true", help="smaller section, coarser grid, fewer steps")
-parser.add_argument("--side", type=float, help="box side in sphere radii (default 14; smoke 8)")
+parser.add_argument("--smoke", action="store_true", help="coarser grid, steps of 0.4")
+parser.add_argument("--side", type=float, default=10.0, help="box side in sphere radii")
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 12; smoke 8)")
 parser.add_argument("--min-radius", type=float, default=0.4, help="smallest disk kept")
 parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3D packing")
-parser.add_argument("--seed", type=int, default=2)
+parser.add_argument("--seed", type=int, default=7)
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
@@ -39,9 +50,9 @@ parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per e
 args = parser.parse_args()
 
 # The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
-side = args.side or (8.0 if args.smoke else 14.0)
+side = args.side
 voxels = args.voxels_per_radius or (8.0 if args.smoke else 12.0)
-schedule = curvature_schedule(2.48, 8.08, 0.4, +1) if args.smoke else curvature_schedule(2.48, 10.08, 0.2, +1)
+schedule = curvature_schedule(2.48, 12.08, 0.4 if args.smoke else 0.2, +1)
 spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
 section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
 packing, removed = remove_near(section, [0.0, side / 2.0], 3)
@@ -57,7 +68,7 @@ print(f"{spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, args.k0,
                                         args.rigid_fraction, settings=settings, reuse=args.reuse)
-_compare.add_branch_counts(runs)
+_compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "2D section of a random close pack, three disks removed at the inlet")
 

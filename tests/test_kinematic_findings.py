@@ -10,9 +10,10 @@ one behaviour the report describes:
 * triangular lattice: fixed grains drain in one jump near the throat
   curvature 1/h, movable grains open a pathway from the offset disk M;
 * larger k0 makes the effect stronger: drainage starts and percolates at
-  lower (or equal) curvature;
-* 3D random close pack: movable grains form channels (fewer skeleton tips)
-  with a smaller gas/water interface area at percolation.
+  lower (or equal) curvature (and, in 3D, the gas is more compact);
+* 3D random close pack: movable grains form channels (fewer skeleton tips
+  per gas volume) with a smaller gas/water interface area per gas volume at
+  percolation.
 
 The small versions are the cases' ``--smoke`` settings (or smaller), so the
 numbers differ from the full cases; the direction of each effect is what
@@ -34,6 +35,7 @@ from lsmpqs.packing import (cross_section, hcp_packing, random_close_packing, re
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
 LATTICE_K0 = (0.05, 0.1)        # 0.5 and 1 grid spacings
 LATTICE_DEFECT = 1              # disk M: row 3 // 2 of column 0
+RCP3D_K0 = (0.3, 0.6)           # 1.5 and 3 grid spacings; the findings are checked on the first, the trend on both
 
 
 def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_steps):
@@ -42,7 +44,7 @@ def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_step
         warnings.simplefilter("ignore")   # unresolved narrow gaps and capped steps: measured, not asserted
         runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, 0.8, progress=False,
                                                 settings=SolverSettings(max_time_steps=max_time_steps))
-    _compare.add_branch_counts(runs)
+    _compare.add_shape_measures(runs)
     _compare.print_table(runs, name)
     return runs
 
@@ -59,8 +61,8 @@ def rcp3d(tmp_path_factory):
     packing = random_close_packing(5.0, 3, solid_fraction=0.6, seed=1)
     # the case's --smoke setting; on this small sample the gas's shape at percolation depends on
     # the per-step cap (at 2000 time steps, or at 4 voxels per radius, channels do not come out)
-    return packing, _drain(tmp_path_factory, "rcp3d", packing, curvature_schedule(3.0, 11.0, 1.0, +1), 5, (0.3,),
-                           4000)
+    return packing, _drain(tmp_path_factory, "rcp3d", packing, curvature_schedule(3.0, 11.0, 1.0, +1), 5,
+                           RCP3D_K0, 4000)
 
 
 def test_lattice_fixed_grains_drain_in_one_jump_near_throat_curvature(lattice):
@@ -115,37 +117,47 @@ def test_lattice_larger_k0_makes_the_effect_stronger(lattice):
 
 
 def test_rcp3d_movable_grains_form_channels(rcp3d):
-    _, (fixed, movable) = rcp3d
+    # per unit gas volume: movable grains percolate with more gas (_compare's module doc)
+    _, (fixed, movable, _) = rcp3d
     assert movable.percolation is not None and fixed.percolation is not None
-    assert movable.branches < fixed.branches
+    assert movable.branch_density < fixed.branch_density
 
 
 def test_rcp3d_movable_grains_leave_a_smaller_interface_at_percolation(rcp3d):
-    _, (fixed, movable) = rcp3d
-    assert movable.area_at_percolation < fixed.area_at_percolation
+    _, (fixed, movable, _) = rcp3d
+    assert movable.specific_area_at_percolation < fixed.specific_area_at_percolation
 
 
 def test_rcp3d_common_findings(rcp3d):
-    _, (fixed, movable) = rcp3d
+    _, (fixed, movable, _) = rcp3d
     failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
 
 
+def test_rcp3d_larger_k0_makes_the_channels_stronger(rcp3d):
+    # the report (Fig. 10): drainage at lower C the faster grains move; here also more compact gas
+    _, (fixed, small, large) = rcp3d
+    assert large.entry <= small.entry < fixed.entry
+    assert large.percolation <= small.percolation
+    assert large.specific_area_at_percolation < small.specific_area_at_percolation
+
+
 @pytest.fixture(scope="module")
 def section(tmp_path_factory):
-    spheres = random_close_packing(10.0, 3, solid_fraction=0.62, seed=2)
+    # the case's --smoke setting: seed 7's section is one whose fixed grains percolate (kinematic_section.py)
+    spheres = random_close_packing(10.0, 3, solid_fraction=0.62, seed=7)
     packing, _ = remove_near(cross_section(_compare.reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
                              [0.0, 5.0], 3)
-    return packing, _drain(tmp_path_factory, "section", packing, curvature_schedule(2.48, 8.08, 0.4, +1),
+    return packing, _drain(tmp_path_factory, "section", packing, curvature_schedule(2.48, 12.08, 0.4, +1),
                            _compare.voxels_for(packing, 8), (0.1,), 10000)
 
 
-SECTION_BLOCKED = ("fixed grains do not drain this section past the hole at the inlet (Sw 0.68 at C = 8.08: "
-                   "its throats are gaps under two grid spacings), so the fixed curve has no jump and its final "
-                   "Sw is not an irreducible saturation; the full case (kinematic_section.py) measures the same. "
-                   "Nor is it only resolution: on a section whose fixed grains percolate (seed 7, same size and "
-                   "grid: at C = 4.88) fixed grains end wetter (Sw 0.47 against 0.38), since the kinematic rule "
-                   "opens gaps that fixed grains keep closed")
+SECTION_NOT_REPRODUCED = (
+    "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
+    "jump, and the movable grains' own breakthrough is as large: largest drop 0.208 against 0.182 here; in the "
+    "full case (12 voxels per radius, steps of 0.2) 0.182 and 0.133 against 0.132 for k0 0.1 and 0.2. Final Sw "
+    "0.222 against 0.262 here; in the full case movable grains do end wetter, 0.257 and 0.399 against 0.244, "
+    "so that finding depends on the grid and the step (kinematic_section.py)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -154,13 +166,13 @@ def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
     assert _compare.common_findings(fixed, movable)[0].holds
 
 
-@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=True)
+@pytest.mark.xfail(reason=SECTION_NOT_REPRODUCED, strict=True)
 def test_section_movable_curve_is_more_gradual(section):
     _, (fixed, movable) = section
     assert movable.largest_drop < fixed.largest_drop
 
 
-@pytest.mark.xfail(reason=SECTION_BLOCKED, strict=True)
+@pytest.mark.xfail(reason=SECTION_NOT_REPRODUCED, strict=True)
 def test_section_movable_grains_hold_more_water_at_the_end(section):
     _, (fixed, movable) = section
     assert movable.final_saturation > fixed.final_saturation
