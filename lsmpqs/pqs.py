@@ -34,7 +34,7 @@ from .geometry import mask_level_set
 from .grid import Grid
 from .morphology import sphere_invasion
 from .levelset import (GHOST, RUNGE_KUTTA_STAGES, SCHEMES, PaddedLayout, cfl_time_step, clamp_nodes,
-                       curvature_at, gradient_deviation, interface_displacement, nodes_near, nodes_within, pqs_stage, reinitialise_step,
+                       curvature_at, gradient_drift, interface_displacement, nodes_near, nodes_within, pqs_stage, reinitialise_step,
                        subcell_distances)
 from .settings import SolverSettings
 
@@ -371,14 +371,11 @@ class PQSSolver:
     def _restart_cycle(self):
         """Reinitialise and rebuild the band; the references a check cycle measures against.
 
-        Returns the band, the reinitialised field (flat copy), its gradient
-        error, and flat views of the current locks.
+        Returns the band, the reinitialised field (flat copy), and flat views
+        of the current locks.
         """
         band = self._reinitialise()
-        lower, upper = self._lower.ravel(), self._upper.ravel()
-        reinitialised = self._phi.ravel().copy()
-        baseline = gradient_deviation(reinitialised, band, self.layout.strides, lower, upper, self.grid.spacing)
-        return band, reinitialised, baseline, lower, upper
+        return band, self._phi.ravel().copy(), self._lower.ravel(), self._upper.ravel()
 
     def equilibrate(self, curvature):
         """Evolve the interface to rest at ``curvature``; returns a StepRecord.
@@ -424,7 +421,7 @@ class PQSSolver:
         invaded_at = self.water_saturation()
         self.last_curvature = curvature
         tick = time.perf_counter()
-        band, reinitialised, baseline, lower, upper = self._restart_cycle()
+        band, reinitialised, lower, upper = self._restart_cycle()
         timing["reinit"] += time.perf_counter() - tick
         previous, settle = None, SETTLE_INTERVALS
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
@@ -443,7 +440,7 @@ class PQSSolver:
             if measured:
                 moved = interface_displacement(previous, current, band, strides, lower, upper, dx)
             drift = interface_displacement(reinitialised, current, band, strides, lower, upper, dx)
-            deviation = gradient_deviation(current, band, strides, lower, upper, dx)
+            deviation = gradient_drift(current, reinitialised, band, strides, lower, upper, dx)
             tock = time.perf_counter()
             timing["levelset"] += tock - tick
             relocked = s.trapping and self._update_trapping()
@@ -451,14 +448,14 @@ class PQSSolver:
             change, saturation = abs(now - saturation), now
             tick = time.perf_counter()
             timing["connectivity"] += tick - tock
-            LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| off by %.3g, "
+            LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| error grown %.3g, "
                       "dSw %.3g%s", curvature, steps, moved if measured else np.nan, threshold, drift,
                       deviation, change, ", new trapping" if relocked else "")
             if measured and moved < threshold and change < s.saturation_tolerance:
                 converged = True
                 break
             settle -= 1
-            if not (relocked or drift > CHECK_TRAVEL or deviation > baseline + GRADIENT_TOLERANCE):
+            if not (relocked or drift > CHECK_TRAVEL or deviation > GRADIENT_TOLERANCE):
                 previous = current.copy()
                 continue
             if cycle_start is not None and not relocked:
@@ -479,14 +476,13 @@ class PQSSolver:
                 # the gas is sweeping into new pores: finish the jump at once
                 self._invade_by_spheres(curvature)
                 invaded_at = self.water_saturation()
-            band, reinitialised, baseline, lower, upper = self._restart_cycle()
+            band, reinitialised, lower, upper = self._restart_cycle()
             previous, settle = None, SETTLE_INTERVALS
             timing["reinit"] += time.perf_counter() - tick
         if not converged:
             warnings.warn(f"the interface did not come to rest at C = {curvature:g} within "
                           f"{max_steps} time steps (largest motion {moved:.3g} node spacings "
-                          f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances, "
-                          "or on a grid that does not resolve the throats lower cfl to 0.5",
+                          f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances",
                           stacklevel=2)
         tick = time.perf_counter()
         spans = self.percolated()

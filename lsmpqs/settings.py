@@ -26,11 +26,7 @@ class SolverSettings:
         diffuses along the interface only), so dt = dx^2 / (2 d) is 2/3 of
         the Runge-Kutta limit in 3D and 1/2 in 2D.  0.5 halves the step and
         doubles the cost with the same converged answers
-        (``benchmarks/accuracy_cost.py``).  On a grid that does not resolve
-        the throats (``ResolutionWarning``) a step at cfl 0.8-1 can settle into
-        a small limit cycle that the steady-state test does not accept (300
-        disks at 4 voxels per radius, C = 5: Sw within 1e-4 of the cfl 0.5 answer,
-        but the step runs to ``max_time_steps``); 0.5 comes to rest there.
+        (``benchmarks/accuracy_cost.py``).
     band_width : float
         Half-width of the narrow band of evolved nodes, in node spacings.
     narrow_band : bool

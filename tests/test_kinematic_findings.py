@@ -33,7 +33,7 @@ from lsmpqs.packing import (cross_section, hcp_packing, random_close_packing, re
                             triangular_lattice)
 
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
-LATTICE_K0 = (0.05, 0.1)        # 0.5 and 1 grid spacings
+LATTICE_K0 = (0.1, 0.2)         # 1 and 2 grid spacings
 LATTICE_DEFECT = 1              # disk M: row 3 // 2 of column 0
 RCP3D_K0 = (0.3, 0.6)           # 1.5 and 3 grid spacings; the findings are checked on the first, the trend on both
 
@@ -114,6 +114,11 @@ def test_lattice_larger_k0_makes_the_effect_stronger(lattice):
     _, (fixed, small, large) = lattice
     assert large.entry <= small.entry < fixed.entry
     assert large.percolation <= small.percolation <= fixed.percolation
+    # and the larger k0's curve lies lower, step by step, until the gas spans (to within the solver's
+    # Sw tolerance at rest: before the first grain moves the runs are the same)
+    spans = small.percolation_index + 1
+    tolerance = SolverSettings().saturation_tolerance
+    assert np.all(large.saturation[:spans] <= small.saturation[:spans] + tolerance)
 
 
 def test_rcp3d_movable_grains_form_channels(rcp3d):
@@ -154,10 +159,9 @@ def section(tmp_path_factory):
 
 SECTION_NOT_REPRODUCED = (
     "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
-    "jump, and the movable grains' own breakthrough is as large: largest drop 0.208 against 0.182 here; in the "
-    "full case (12 voxels per radius, steps of 0.2) 0.182 and 0.133 against 0.132 for k0 0.1 and 0.2. Final Sw "
-    "0.222 against 0.262 here; in the full case movable grains do end wetter, 0.257 and 0.399 against 0.244, "
-    "so that finding depends on the grid and the step (kinematic_section.py)")
+    "jump, and the movable grains' own breakthrough is as large: largest drop 0.163 against 0.131 here; in the "
+    "full case (12 voxels per radius, steps of 0.2) 0.185 against 0.132 for k0 = 0.1, though 0.120 for k0 = 0.2 "
+    "(kinematic_section.py)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -172,7 +176,6 @@ def test_section_movable_curve_is_more_gradual(section):
     assert movable.largest_drop < fixed.largest_drop
 
 
-@pytest.mark.xfail(reason=SECTION_NOT_REPRODUCED, strict=True)
 def test_section_movable_grains_hold_more_water_at_the_end(section):
     _, (fixed, movable) = section
     assert movable.final_saturation > fixed.final_saturation

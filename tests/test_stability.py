@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from lsmpqs import Packing, PackingError, PQSSolver, SolverSettings
+from lsmpqs.packing import random_packing
 from lsmpqs.pqs import BUFFER
 from lsmpqs.resolution import ResolutionWarning, narrow_throats
 
@@ -396,6 +397,28 @@ def test_long_run_keeps_phi_a_distance_and_the_interface_at_rest():
     assert max(drift[50:]) - min(drift[50:]) <= 0.01
     assert abs(axis_apex(solver) - expected) <= 0.25 * dx
 
+
+
+def test_steps_on_a_coarse_pack_come_to_rest_at_the_default_cfl():
+    """300 disks (a jammed packing shrunk by 15 %, as in benchmarks/speed.py) at 4 voxels per radius.
+
+    C = 5 ran to the cap (30,000 time steps) at cfl 0.8 and 1: the trigger for
+    reinitialisation compared the mean |grad phi| error right after one with
+    the mean a time step later, and that step clamps many nodes next to the
+    grains, which the mean then skips; over the few nodes left the error
+    "grew" by more than GRADIENT_TOLERANCE at once, so every check interval
+    reinitialised and its nudge kept the interface from coming to rest.
+    Now both are measured on the same nodes (levelset.band.gradient_drift);
+    measured: 136, 394 and 221 time steps.  The default cap (300 x 4^2) is
+    the bound.
+    """
+    jammed = random_packing(300, 2, radius_range=(0.8, 1.2), seed=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResolutionWarning)   # under-resolved on purpose
+        solver = PQSSolver(Packing(jammed.centres, 0.85 * jammed.radii, jammed.box), 4)
+    for C in (3.0, 4.0, 5.0):
+        record = solver.equilibrate(C)
+        assert record.converged, f"C = {C} ran to the cap"
 
 # --- 6. trapped water through later drainage -----------------------------------------------------
 

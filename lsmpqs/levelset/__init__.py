@@ -3,4 +3,4 @@ from .padded import GHOST, PaddedLayout
 from .stencils import SCHEMES
 from .advance import RUNGE_KUTTA_STAGES, cfl_time_step, curvature_at, pqs_stage
 from .reinitialise import reinitialise_step, subcell_distances
-from .band import clamp_nodes, gradient_deviation, interface_displacement, nodes_near, nodes_within
+from .band import clamp_nodes, gradient_drift, interface_displacement, nodes_near, nodes_within

@@ -97,12 +97,16 @@ def clamp_nodes(phi, nodes, lower, upper, limit):
 
 
 @njit(cache=True)
-def gradient_deviation(phi, nodes, strides, lower, upper, spacing):
-    """Mean | |grad phi| - 1 | over free nodes within one spacing of the interface.
+def gradient_drift(phi, reference, nodes, strides, lower, upper, spacing):
+    """Mean growth of | |grad phi| - 1 | since ``reference``, over free nodes within one spacing of the interface.
 
     Tells when phi has drifted far enough from a signed distance to need
-    reinitialisation.  Nodes held at a lock, or next to one (where phi has a
-    kink that no reinitialisation removes), are skipped.
+    reinitialisation (``reference`` is the field right after the last one).
+    Nodes held at a lock in ``phi``, or next to one (where phi has a kink
+    that no reinitialisation removes), are skipped; both fields are measured
+    on the same nodes, since the first time step after a reinitialisation
+    clamps many nodes next to grains, and a mean over the few nodes left
+    would not be comparable with one over all of them.
     """
     total = 0.0
     count = 0
@@ -112,6 +116,7 @@ def gradient_deviation(phi, nodes, strides, lower, upper, spacing):
         if abs(value) >= spacing or value <= lower[p] or value >= upper[p]:
             continue
         norm_sq = 0.0
+        reference_sq = 0.0
         kinked = False
         for k in range(strides.shape[0]):
             s = strides[k]
@@ -120,8 +125,10 @@ def gradient_deviation(phi, nodes, strides, lower, upper, spacing):
                     kinked = True
             slope = 0.5 * (phi[p + s] - phi[p - s])
             norm_sq += slope * slope
+            slope = 0.5 * (reference[p + s] - reference[p - s])
+            reference_sq += slope * slope
         if kinked:
             continue
-        total += abs(np.sqrt(norm_sq) / spacing - 1.0)
+        total += abs(np.sqrt(norm_sq) / spacing - 1.0) - abs(np.sqrt(reference_sq) / spacing - 1.0)
         count += 1
     return total / count if count else 0.0
