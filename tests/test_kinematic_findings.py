@@ -10,7 +10,7 @@ one behaviour the report describes:
 * triangular lattice: fixed grains drain in one jump near the throat
   curvature 1/h, movable grains open a pathway from the offset disk M;
 * larger k0 makes the effect stronger: drainage starts and percolates at
-  lower (or equal) curvature (and, in 3D, the gas is more compact);
+  lower (or equal) curvature;
 * 3D random close pack: movable grains form channels (fewer skeleton tips
   per gas volume) with a smaller gas/water interface area per gas volume at
   percolation.
@@ -139,12 +139,14 @@ def test_rcp3d_common_findings(rcp3d):
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
 
 
-def test_rcp3d_larger_k0_makes_the_channels_stronger(rcp3d):
-    # the report (Fig. 10): drainage at lower C the faster grains move; here also more compact gas
+def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
+    # the report (Fig. 10): drainage at lower C the faster grains move.  Whether the channels also get
+    # more compact is not checked: area per gas volume at percolation, k0 0.3 against 0.6, was 0.067 /
+    # 0.042 before the reinitialisation-trigger fix, 0.086 / 0.084 after, and 0.065 / 0.084 in one CI
+    # run; the full case does not show it either (kinematic_rcp3d.py)
     _, (fixed, small, large) = rcp3d
     assert large.entry <= small.entry < fixed.entry
     assert large.percolation <= small.percolation
-    assert large.specific_area_at_percolation < small.specific_area_at_percolation
 
 
 @pytest.fixture(scope="module")
