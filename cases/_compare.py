@@ -146,6 +146,7 @@ class Run:
 
     @property
     def specific_area_at_percolation(self):
+        """Interface area at percolation per unit gas volume (None if the gas never spans)."""
         area = self.area_at_percolation
         return None if area is None else area / self.gas_volume
 

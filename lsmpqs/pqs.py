@@ -440,7 +440,7 @@ class PQSSolver:
             if measured:
                 moved = interface_displacement(previous, current, band, strides, lower, upper, dx)
             drift = interface_displacement(reinitialised, current, band, strides, lower, upper, dx)
-            deviation = gradient_drift(current, reinitialised, band, strides, lower, upper, dx)
+            gradient_growth = gradient_drift(current, reinitialised, band, strides, lower, upper, dx)
             tock = time.perf_counter()
             timing["levelset"] += tock - tick
             relocked = s.trapping and self._update_trapping()
@@ -450,12 +450,12 @@ class PQSSolver:
             timing["connectivity"] += tick - tock
             LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| error grown %.3g, "
                       "dSw %.3g%s", curvature, steps, moved if measured else np.nan, threshold, drift,
-                      deviation, change, ", new trapping" if relocked else "")
+                      gradient_growth, change, ", new trapping" if relocked else "")
             if measured and moved < threshold and change < s.saturation_tolerance:
                 converged = True
                 break
             settle -= 1
-            if not (relocked or drift > CHECK_TRAVEL or deviation > GRADIENT_TOLERANCE):
+            if not (relocked or drift > CHECK_TRAVEL or gradient_growth > GRADIENT_TOLERANCE):
                 previous = current.copy()
                 continue
             if cycle_start is not None and not relocked:

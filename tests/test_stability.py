@@ -398,7 +398,6 @@ def test_long_run_keeps_phi_a_distance_and_the_interface_at_rest():
     assert abs(axis_apex(solver) - expected) <= 0.25 * dx
 
 
-
 def test_steps_on_a_coarse_pack_come_to_rest_at_the_default_cfl():
     """300 disks (a jammed packing shrunk by 15 %, as in benchmarks/speed.py) at 4 voxels per radius.
 
@@ -419,6 +418,7 @@ def test_steps_on_a_coarse_pack_come_to_rest_at_the_default_cfl():
     for C in (3.0, 4.0, 5.0):
         record = solver.equilibrate(C)
         assert record.converged, f"C = {C} ran to the cap"
+
 
 # --- 6. trapped water through later drainage -----------------------------------------------------
 
