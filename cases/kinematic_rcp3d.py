@@ -20,7 +20,12 @@ movable grains alike.  k0 is a length: the defaults 0.1, 0.2, 0.4 radii are
 0.5, 1 and 2 grid spacings here, or 1, 2 and 4 spacings of a 10
 voxels-per-radius grid (the report's grid units are unknown).
 
-    python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4]
+On one sample some findings are decided by a step or two of one gas
+path; ``--seeds 1 2 3`` drains a sample per seed and adds the ensemble:
+each finding with the seeds it holds for (reproduced if more than half),
+mean and spread of the measures, and ``ensemble.png``.
+
+    python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4] [--seeds 1 2 3]
 """
 import argparse
 import os
@@ -39,75 +44,96 @@ parser.add_argument("--smoke", action="store_true", help="smaller cube, coarser 
 parser.add_argument("--side", type=float, help="cube side in sphere radii (default 7; smoke 5)")
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radius (default 5)")
 parser.add_argument("--solid-fraction", type=float, default=0.6)
-parser.add_argument("--seed", type=int, default=1)
+parser.add_argument("--seed", "--seeds", dest="seeds", type=int, nargs="+", default=[1],
+                    help="packing seed; several drain one sample each (in --out/seed_<N>) and add the ensemble")
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
 
-# The sample, the grid and the schedule
+
+def findings_of(fixed, movable):
+    """The report's findings: the common three, channels instead of a ramified gas, and the trend with k0.
+
+    The gas's shape is compared per unit gas volume (_compare's module doc):
+    movable grains percolate with more gas, and a larger body has more tips
+    and area whatever its shape.
+    """
+    findings = []
+    for r in movable:
+        findings += _compare.common_findings(fixed, r)
+        percolated = r.percolation is not None and fixed.percolation is not None
+        findings.append(_compare.Finding(
+            f"k0 = {r.k0:g}: movable grains form channels (fewer gas branches per gas volume at percolation)",
+            percolated and r.branch_density < fixed.branch_density,
+            f"skeleton tips per volume {r.branch_density:.3f} (movable) vs {fixed.branch_density:.3f} (fixed): "
+            f"tips {r.branches} vs {fixed.branches}, gas volume {r.gas_volume:.1f} vs {fixed.gas_volume:.1f}; "
+            f"percolation C {r.percolation} vs {fixed.percolation}"))
+        findings.append(_compare.Finding(
+            f"k0 = {r.k0:g}: smaller gas/water interface area per gas volume at percolation",
+            percolated and r.specific_area_at_percolation < fixed.specific_area_at_percolation,
+            f"area per volume {_compare.fmt(r.specific_area_at_percolation)} (movable) vs "
+            f"{_compare.fmt(fixed.specific_area_at_percolation)} (fixed): area {_compare.fmt(r.area_at_percolation)} "
+            f"vs {_compare.fmt(fixed.area_at_percolation)}"))
+    if len(movable) > 1:
+        # The report: drainage occurs at lower curvatures the faster grains move, and is most gradual
+        # at intermediate k0; so the trend checked is that of the entry and percolation curvatures,
+        # and of the channels' compactness (area per gas volume at percolation)
+        ordered = sorted(movable, key=lambda r: r.k0)
+        entries = [np.inf if r.entry is None else r.entry for r in ordered]
+        percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
+        specific_areas = [np.inf if r.percolation is None else r.specific_area_at_percolation for r in ordered]
+        findings.append(_compare.Finding(
+            "larger k0 makes the effect stronger (entry and percolation C, and area per gas volume at "
+            "percolation, fall with k0)",
+            bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)
+                 and np.all(np.diff(specific_areas) < 0)),
+            "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}, "
+            "area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas) + "; (not checked) largest drop "
+            + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
+            + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
+    return findings
+
+
+# The grid, the schedule and the settings, the same for every sample
 side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
-packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
-os.makedirs(args.out, exist_ok=True)
-write_text(os.path.join(args.out, "packing.txt"), packing)
-spacing = 1.0 / voxels
-inside = int(np.all((packing.centres >= 0) & (packing.centres <= side), axis=1).sum())
-print(f"{inside} spheres centred in a cube of side {side:g} (+{packing.n_grains - inside} periodic images reaching in), "
-      f"solid fraction {args.solid_fraction:g}, seed {args.seed}; grid spacing {spacing:.3g}; "
-      f"k0 = {', '.join(f'{k:g}' for k in k0s)} (= {', '.join(f'{k / spacing:.3g}' for k in k0s)} grid spacings), "
-      f"R_f = {args.rigid_fraction:g}")
-
-# Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
-runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, k0s, args.rigid_fraction,
-                                        settings=settings, reuse=args.reuse)
-_compare.add_shape_measures(runs)
-fixed, movable = runs[0], runs[1:]
-_compare.print_table(runs, "3D random close pack")
+spacing = 1.0 / voxels
 
-# The report's findings: the common three, channels instead of a ramified gas, and the trend with k0.
-# The gas's shape is compared per unit gas volume (_compare's module doc): movable grains percolate
-# with more gas, and a larger body has more tips and area whatever its shape.
-findings = []
-for r in movable:
-    findings += _compare.common_findings(fixed, r)
-    percolated = r.percolation is not None and fixed.percolation is not None
-    findings.append(_compare.Finding(
-        f"k0 = {r.k0:g}: movable grains form channels (fewer gas branches per gas volume at percolation)",
-        percolated and r.branch_density < fixed.branch_density,
-        f"skeleton tips per volume {r.branch_density:.3f} (movable) vs {fixed.branch_density:.3f} (fixed): "
-        f"tips {r.branches} vs {fixed.branches}, gas volume {r.gas_volume:.1f} vs {fixed.gas_volume:.1f}; "
-        f"percolation C {r.percolation} vs {fixed.percolation}"))
-    findings.append(_compare.Finding(
-        f"k0 = {r.k0:g}: smaller gas/water interface area per gas volume at percolation",
-        percolated and r.specific_area_at_percolation < fixed.specific_area_at_percolation,
-        f"area per volume {_compare.fmt(r.specific_area_at_percolation)} (movable) vs "
-        f"{_compare.fmt(fixed.specific_area_at_percolation)} (fixed): area {_compare.fmt(r.area_at_percolation)} "
-        f"vs {_compare.fmt(fixed.area_at_percolation)}"))
-if len(movable) > 1:
-    # The report: drainage occurs at lower curvatures the faster grains move, and is most gradual
-    # at intermediate k0; so the trend checked is that of the entry and percolation curvatures,
-    # and of the channels' compactness (area per gas volume at percolation)
-    ordered = sorted(movable, key=lambda r: r.k0)
-    entries = [np.inf if r.entry is None else r.entry for r in ordered]
-    percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
-    specific_areas = [np.inf if r.percolation is None else r.specific_area_at_percolation for r in ordered]
-    findings.append(_compare.Finding(
-        "larger k0 makes the effect stronger (entry and percolation C, and area per gas volume at "
-        "percolation, fall with k0)",
-        bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)
-             and np.all(np.diff(specific_areas) < 0)),
-        "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}, "
-        "area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas) + "; (not checked) largest drop "
-        + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
-        + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
-_compare.print_findings(findings)
+runs_by_seed, findings_by_seed = [], []
+for seed in args.seeds:
+    out = args.out if len(args.seeds) == 1 else os.path.join(args.out, f"seed_{seed}")
+    packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
+    os.makedirs(out, exist_ok=True)
+    write_text(os.path.join(out, "packing.txt"), packing)
+    inside = int(np.all((packing.centres >= 0) & (packing.centres <= side), axis=1).sum())
+    print(f"\n=== {inside} spheres centred in a cube of side {side:g} (+{packing.n_grains - inside} periodic images "
+          f"reaching in), solid fraction {args.solid_fraction:g}, seed {seed}; grid spacing {spacing:.3g}; "
+          f"k0 = {', '.join(f'{k:g}' for k in k0s)} (= {', '.join(f'{k / spacing:.3g}' for k in k0s)} grid "
+          f"spacings), R_f = {args.rigid_fraction:g}")
 
-# Figures: C-Sw curves; the gas in the mid-plane z = side / 2 at the first step, mid-way and at percolation
-_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "3D random close pack, R_f = 0.8")
-_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"), section_axis=2)
-print(f"run files and figures in {args.out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
+    # Drainage with fixed grains, then movable grains for each k0
+    runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, args.rigid_fraction,
+                                            settings=settings, reuse=args.reuse)
+    _compare.add_shape_measures(runs)
+    _compare.print_table(runs, f"3D random close pack, seed {seed}")
+    findings = findings_of(runs[0], runs[1:])
+    _compare.print_findings(findings)
+    runs_by_seed.append(runs)
+    findings_by_seed.append(findings)
+
+    # Figures: C-Sw curves; the gas in the mid-plane z = side / 2 at the first step, mid-way and at percolation
+    _compare.plot_curves(runs, os.path.join(out, "curves.png"), f"3D random close pack, R_f = 0.8, seed {seed}")
+    _compare.plot_configurations(runs, os.path.join(out, "configurations.png"), section_axis=2)
+    print(f"run files and figures in {out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
+
+if len(args.seeds) > 1:
+    _compare.print_ensemble_table(runs_by_seed, "3D random close pack")
+    _compare.print_ensemble_findings(findings_by_seed, [f"seed {s}" for s in args.seeds])
+    _compare.plot_ensemble(runs_by_seed, args.seeds, os.path.join(args.out, "ensemble.png"),
+                           f"3D random close pack, R_f = 0.8, seeds {', '.join(map(str, args.seeds))}")
+    print(f"ensemble figure: {args.out}/ensemble.png")
