@@ -351,6 +351,28 @@ def print_findings(findings):
 # reproduced on the ensemble if it holds in more than half of them, and the measures are shown
 # as mean and spread over the samples.
 
+def add_seeds_argument(parser, default):
+    """``--seeds`` (also ``--seed``): one seed, or several for an ensemble (``sample_folder``, ``report_ensemble``)."""
+    parser.add_argument("--seed", "--seeds", dest="seeds", type=int, nargs="+", default=[default],
+                        help=f"packing seed (default {default}); several drain one sample each, in --out/seed_<N>, "
+                             "and add the ensemble")
+
+
+def sample_folder(out, seeds, seed):
+    """The folder of one sample's runs: ``out`` for a single seed, ``out/seed_<seed>`` for several."""
+    return out if len(seeds) == 1 else os.path.join(out, f"seed_{seed}")
+
+
+def report_ensemble(runs_by_sample, findings_by_sample, seeds, out, title):
+    """For several seeds: the ensemble's table, its findings and ``out/ensemble.png``; the number not reproduced."""
+    print_ensemble_table(runs_by_sample, title)
+    missing = print_ensemble_findings(findings_by_sample, [f"seed {s}" for s in seeds])
+    path = os.path.join(out, "ensemble.png")
+    plot_ensemble(runs_by_sample, seeds, path, f"{title}, seeds {', '.join(map(str, seeds))}")
+    print(f"ensemble figure: {path}")
+    return missing
+
+
 SAMPLE_MEASURES = (("entry C", "entry"), ("percolation C", "percolation"), ("largest Sw drop", "largest_drop"),
                    ("final Sw", "final_saturation"), ("area/vol at perc.", "specific_area_at_percolation"),
                    ("tips/vol at perc.", "branch_density"))
@@ -414,14 +436,18 @@ def plot_curves(runs, path, title):
 
 
 def plot_ensemble(runs_by_sample, samples, path, title):
-    """One panel per measure of ``SAMPLE_MEASURES``: each sample's runs (fixed, then each k0) joined by a line, and their mean."""
+    """One panel per measure of ``SAMPLE_MEASURES``: each sample's runs (fixed, then each k0) joined by a line.
+
+    The mean over the samples in black, left out where a sample has no
+    value (a run that never percolates).
+    """
     fig, axes = plot.figure_grid(2, (len(SAMPLE_MEASURES) + 1) // 2, width=3.0, height=2.8)
     labels = [r.label.replace("movable, ", "") for r in runs_by_sample[0]]
     for ax, (name, attribute) in zip(axes.ravel(), SAMPLE_MEASURES):
         values = np.array([[_measure(r, attribute) for r in runs] for runs in runs_by_sample])
         for sample, row in zip(samples, values):
             ax.plot(row, marker="o", markersize=3, linewidth=0.8, label=str(sample))
-        ax.plot(np.nanmean(values, axis=0), color="black", linewidth=2, label="mean")
+        ax.plot(values.mean(axis=0), color="black", linewidth=2, label="mean")   # none where a sample has none
         ax.set_xticks(range(len(labels)))
         ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=7)
         ax.set_title(name, fontsize=9)

@@ -44,10 +44,9 @@ parser.add_argument("--smoke", action="store_true", help="smaller cube, coarser 
 parser.add_argument("--side", type=float, help="cube side in sphere radii (default 7; smoke 5)")
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radius (default 5)")
 parser.add_argument("--solid-fraction", type=float, default=0.6)
-parser.add_argument("--seed", "--seeds", dest="seeds", type=int, nargs="+", default=[1],
-                    help="packing seed; several drain one sample each (in --out/seed_<N>) and add the ensemble")
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+_compare.add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
@@ -106,7 +105,7 @@ spacing = 1.0 / voxels
 
 runs_by_seed, findings_by_seed = [], []
 for seed in args.seeds:
-    out = args.out if len(args.seeds) == 1 else os.path.join(args.out, f"seed_{seed}")
+    out = _compare.sample_folder(args.out, args.seeds, seed)
     packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
     os.makedirs(out, exist_ok=True)
     write_text(os.path.join(out, "packing.txt"), packing)
@@ -132,8 +131,4 @@ for seed in args.seeds:
     print(f"run files and figures in {out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
 
 if len(args.seeds) > 1:
-    _compare.print_ensemble_table(runs_by_seed, "3D random close pack")
-    _compare.print_ensemble_findings(findings_by_seed, [f"seed {s}" for s in args.seeds])
-    _compare.plot_ensemble(runs_by_seed, args.seeds, os.path.join(args.out, "ensemble.png"),
-                           f"3D random close pack, R_f = 0.8, seeds {', '.join(map(str, args.seeds))}")
-    print(f"ensemble figure: {args.out}/ensemble.png")
+    _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")

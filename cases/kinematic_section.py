@@ -18,13 +18,17 @@ to the disks), seeds 0-9: at side 10, 40+, 29.2, 12.5, 26.0, 10.4, 30.6,
 9.3, 5.6, 40+, 18.4; at side 14, 31.6, 25.0, 21.8, 5.8, 18.0, 15.3, 9.4,
 12.9, 29.1, 33.8.  The default is the most open of them, seed 7 at side 10
 (5.6; fixed grains percolate at C = 5.28 on the 12-node grid); seed 2 at
-side 14, the default of earlier versions, needs 21.8.
+side 14, the default of earlier versions, needs 21.8.  The three sections
+at side 10 that fixed grains cross below the schedule's end, ``--seeds 4 6
+7``, make a small ensemble: each finding with the seeds it holds for
+(reproduced if more than half), mean and spread of the measures, and
+``ensemble.png``.
 
 k0 is a length (largest grain step per curvature step); the default 0.1 is
 1.2 grid spacings at the default 12 voxels per unit radius (the report's
 grid units are unknown).
 
-    python3 cases/kinematic_section.py [--out runs/kinematic_section] [--smoke]
+    python3 cases/kinematic_section.py [--out runs/kinematic_section] [--smoke] [--seeds 4 6 7]
 """
 import argparse
 import os
@@ -42,41 +46,50 @@ parser.add_argument("--side", type=float, default=10.0, help="box side in sphere
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 12; smoke 8)")
 parser.add_argument("--min-radius", type=float, default=0.4, help="smallest disk kept")
 parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3D packing")
-parser.add_argument("--seed", type=int, default=7)
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+_compare.add_seeds_argument(parser, default=7)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
 
-# The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
+# The grid, the schedule and the settings, the same for every sample
 side = args.side
 voxels = args.voxels_per_radius or (8.0 if args.smoke else 12.0)
 schedule = curvature_schedule(2.48, 12.08, 0.4 if args.smoke else 0.2, +1)
-spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=args.seed)
-section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
-packing, removed = remove_near(section, [0.0, side / 2.0], 3)
-os.makedirs(args.out, exist_ok=True)
-write_text(os.path.join(args.out, "packing.txt"), packing)
-spacing = 1.0 / voxels
-print(f"{spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed {args.seed}) -> {section.n_grains} "
-      f"disks of radius {section.radii.min():.2f}-{section.radii.max():.2f}; removed {removed.tolist()} at the inlet; "
-      f"grid spacing {spacing:.3g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
-      f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
-
-# Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
-runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, args.k0,
-                                        args.rigid_fraction, settings=settings, reuse=args.reuse)
-_compare.add_shape_measures(runs)
-fixed, movable = runs[0], runs[1:]
-_compare.print_table(runs, "2D section of a random close pack, three disks removed at the inlet")
+spacing = 1.0 / voxels
 
-# The report's findings
-findings = [f for r in movable for f in _compare.common_findings(fixed, r)]
-_compare.print_findings(findings)
+runs_by_seed, findings_by_seed = [], []
+for seed in args.seeds:
+    # The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
+    out = _compare.sample_folder(args.out, args.seeds, seed)
+    spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
+    section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
+    packing, removed = remove_near(section, [0.0, side / 2.0], 3)
+    os.makedirs(out, exist_ok=True)
+    write_text(os.path.join(out, "packing.txt"), packing)
+    print(f"\n=== {spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed {seed}) -> "
+          f"{section.n_grains} disks of radius {section.radii.min():.2f}-{section.radii.max():.2f}; removed "
+          f"{removed.tolist()} at the inlet; grid spacing {spacing:.3g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
+          f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
 
-# Figures: C-Sw curves; gas at the first step, mid-way and at percolation
-_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "section of a random close pack")
-_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"))
-print(f"run files and figures in {args.out}/ (curves.png, configurations.png)")
+    # Drainage with fixed grains, then movable grains for each k0
+    runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), out, args.k0,
+                                            args.rigid_fraction, settings=settings, reuse=args.reuse)
+    _compare.add_shape_measures(runs)
+    _compare.print_table(runs, f"2D section of a random close pack, three disks removed at the inlet, seed {seed}")
+
+    # The report's findings
+    findings = [f for r in runs[1:] for f in _compare.common_findings(runs[0], r)]
+    _compare.print_findings(findings)
+    runs_by_seed.append(runs)
+    findings_by_seed.append(findings)
+
+    # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
+    _compare.plot_curves(runs, os.path.join(out, "curves.png"), f"section of a random close pack, seed {seed}")
+    _compare.plot_configurations(runs, os.path.join(out, "configurations.png"))
+    print(f"run files and figures in {out}/ (curves.png, configurations.png)")
+
+if len(args.seeds) > 1:
+    _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "section of a random close pack")
