@@ -191,3 +191,14 @@ def test_hcp_common_findings(tmp_path_factory):
                             (2.0 / 6.0,), 4000)
     failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
+
+
+def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(capsys):
+    # the rule the cases' --seeds apply: 2 of 3 samples reproduce a finding, 1 of 3 or a tie do not
+    def findings(*holds):
+        return [_compare.Finding(f"finding {i}", h, "") for i, h in enumerate(holds)]
+
+    three = [findings(True, True, False), findings(True, False, False), findings(False, False, False)]
+    assert _compare.print_ensemble_findings(three, ["a", "b", "c"]) == 2
+    assert _compare.print_ensemble_findings(three[:2], ["a", "b"]) == 2   # finding 0 in 2 of 2, finding 1 a tie
+    assert "[REPRODUCED in 2 of 3] finding 0" in capsys.readouterr().out
