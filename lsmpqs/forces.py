@@ -231,12 +231,13 @@ def _surface_integrals(phi, grid, packing, per_spacing, want_rim, want_line):
                        exposure, density, exposure_gradient)
         w = weights * packing.radii[i] ** (dim - 1)
         covered = w * gas * exposure
+        # fixed-order sums (not BLAS gemv, whose rounding depends on its thread count: OMP_NUM_THREADS)
         area[i] = covered.sum()
-        gas_normal[i] = covered @ normals
+        gas_normal[i] = weighted_sum(covered, normals)
         if want_rim:
-            rim[i] = (w * gas) @ exposure_gradient
+            rim[i] = weighted_sum(w * gas, exposure_gradient)
         if want_line:
-            line_normal[i] = (w * exposure * density) @ normals
+            line_normal[i] = weighted_sum(w * exposure * density, normals)
     return area, gas_normal, rim, line_normal
 
 
@@ -344,6 +345,23 @@ def _neighbours(grid, packing, reach):
 
 
 # --- kernels ---------------------------------------------------------------------------------
+
+@njit(cache=True)
+def weighted_sum(weights, vectors):
+    """sum_k weights[k] vectors[k] in index order: the same bits whatever BLAS and its thread count.
+
+    Replaces ``weights @ vectors``: OpenBLAS splits a gemv of more than 9216
+    elements over its threads and adds the partial sums in another order, so
+    the last bits of a quadrature of 3072 or more points depended on
+    OMP_NUM_THREADS / OPENBLAS_NUM_THREADS and on the machine's core count.
+    """
+    out = np.zeros(vectors.shape[1])
+    for k in range(weights.shape[0]):
+        w = weights[k]
+        for a in range(vectors.shape[1]):
+            out[a] += w * vectors[k, a]
+    return out
+
 
 @njit(cache=True, inline="always")
 def _smooth_step(x):

@@ -10,6 +10,9 @@ Sources of the checks:
 - the DESIGN.md promise that a scene computes only the effects it asks for.
 """
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -414,3 +417,33 @@ def test_surface_sampling_matches_a_numpy_reference():
     expected = 1.0 - 0.5 * (1.0 + x + np.sin(np.pi * x) / np.pi)
     assert np.allclose(gas, expected, atol=1e-10)
     assert (exposure == 1.0).all()
+
+
+def test_forces_give_the_same_bits_whatever_the_blas_thread_count():
+    # the kinematic rule amplifies the last bits of a force into a different run: the quadrature sums
+    # were BLAS products once, which OpenBLAS splits over its threads above 9216 elements and adds in
+    # another order, so a run changed with OMP_NUM_THREADS (and with the machine's core count).  The
+    # scene: 31 spheres of a dense pack cut by a wavy interface, 5 nodes per radius (4608 points each)
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one core: BLAS runs on one thread whatever it is told")
+    script = """
+import hashlib, math, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from test_forces import masked, node_coordinates
+from lsmpqs import Grid, forces
+from lsmpqs.packing import random_close_packing
+packing = random_close_packing(4.0, 3, solid_fraction=0.6, seed=1)
+grid = Grid.for_box(packing.box, 0.2)
+x = node_coordinates(grid)
+phi = masked(packing, grid, x[..., 0] - 2.0 + 0.4 * np.sin(2.1 * x[..., 1]) * np.cos(1.7 * x[..., 2]))
+f = forces.grain_forces(phi, grid, packing, 3.0, 0.7, math.radians(30.0))
+print(hashlib.sha1(f.total.tobytes() + f.gas_direction.tobytes()).hexdigest())
+"""
+    digests = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, OMP_NUM_THREADS=threads, OPENBLAS_NUM_THREADS=threads)
+        done = subprocess.run([sys.executable, "-c", script, os.path.dirname(os.path.abspath(__file__))],
+                              env=env, capture_output=True, text=True, check=True)
+        digests.append(done.stdout.strip())
+    assert digests[0] == digests[1]

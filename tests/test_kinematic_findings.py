@@ -142,8 +142,9 @@ def test_rcp3d_common_findings(rcp3d):
 def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
     # the report (Fig. 10): drainage at lower C the faster grains move.  Whether the channels also get
     # more compact is not checked: area per gas volume at percolation, k0 0.3 against 0.6, was 0.067 /
-    # 0.042 before the reinitialisation-trigger fix, 0.086 / 0.084 after, and 0.065 / 0.084 in one CI
-    # run; the full case does not show it either (kinematic_rcp3d.py)
+    # 0.042 before the reinitialisation-trigger fix, 0.086 / 0.084 after it (0.065 / 0.084 with BLAS on
+    # one thread, before the force sums were made independent of it), 0.084 / 0.084 now; a difference
+    # in the last bits of a force decides it, and the full case does not show it either
     _, (fixed, small, large) = rcp3d
     assert large.entry <= small.entry < fixed.entry
     assert large.percolation <= small.percolation
