@@ -76,22 +76,26 @@ def findings_of(fixed, movable):
             f"{_compare.fmt(fixed.specific_area_at_percolation)} (fixed): area {_compare.fmt(r.area_at_percolation)} "
             f"vs {_compare.fmt(fixed.area_at_percolation)}"))
     if len(movable) > 1:
-        # The report: drainage occurs at lower curvatures the faster grains move, and is most gradual
-        # at intermediate k0; so the trend checked is that of the entry and percolation curvatures,
-        # and of the channels' compactness (area per gas volume at percolation)
+        # The report (Fig. 10): drainage occurs at lower curvatures the faster grains move, and is most
+        # gradual at intermediate k0; and the issue: larger k0 makes the channels' effect stronger.  Two
+        # findings, so that each part shows whether it holds: the entry and percolation curvatures fall
+        # with k0, and the channels get more compact (area per gas volume at percolation falls with k0)
         ordered = sorted(movable, key=lambda r: r.k0)
+        k0_list = ", ".join(f"{r.k0:g}" for r in ordered)
         entries = [np.inf if r.entry is None else r.entry for r in ordered]
         percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
         specific_areas = [np.inf if r.percolation is None else r.specific_area_at_percolation for r in ordered]
         findings.append(_compare.Finding(
-            "larger k0 makes the effect stronger (entry and percolation C, and area per gas volume at "
-            "percolation, fall with k0)",
-            bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)
-                 and np.all(np.diff(specific_areas) < 0)),
-            "k0 " + ", ".join(f"{r.k0:g}" for r in ordered) + f": entry C {entries}, percolation C {percolations}, "
-            "area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas) + "; (not checked) largest drop "
+            "larger k0: drainage starts and percolates at lower (or equal) C",
+            bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)),
+            f"k0 {k0_list}: entry C {entries}, percolation C {percolations}; (not checked) largest drop "
             + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
             + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
+        findings.append(_compare.Finding(
+            "larger k0: more compact channels (area per gas volume at percolation falls with k0)",
+            bool(np.all(np.diff(specific_areas) < 0)),
+            f"k0 {k0_list}: area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas)
+            + "; (not checked) tips per volume " + ", ".join(f"{r.branch_density:.3f}" for r in ordered)))
     return findings
 
 
@@ -130,5 +134,8 @@ for seed in args.seeds:
     _compare.plot_configurations(runs, os.path.join(out, "configurations.png"), section_axis=2)
     print(f"run files and figures in {out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
 
-if len(args.seeds) > 1:
+if len(args.seeds) == 1:
+    print("one sample: its gas path decides the wetter end and the trend with k0 by a step or two; "
+          "--seeds 1 2 3 4 5 drains an ensemble (about 25 minutes a seed on one core)")
+else:
     _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
