@@ -163,8 +163,9 @@ def section(tmp_path_factory):
 SECTION_NOT_REPRODUCED = (
     "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
     "jump, and the movable grains' own breakthrough is as large: largest drop 0.163 against 0.131 here; in the "
-    "full case (12 voxels per radius, steps of 0.2) 0.185 against 0.132 for k0 = 0.1, though 0.120 for k0 = 0.2 "
-    "(kinematic_section.py)")
+    "full case (12 voxels per radius, steps of 0.2) 0.185 against 0.132 for k0 = 0.1, though 0.120 for k0 = 0.2; "
+    "over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for k0 = 0.1 and 3 of 3 for 0.2 "
+    "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
