@@ -1,4 +1,5 @@
-"""Can the grid represent the packing?  Throats narrower than two node spacings, and closed reservoir faces.
+"""Can the grid represent the packing and the schedule?  Throats narrower than two spacings, closed reservoir faces,
+curvatures above 1/spacing.
 
 What counts as a throat here (kept simple on purpose):
 
@@ -192,3 +193,28 @@ def check_resolution(solver):
                 f"{outcomes[role]}. Choose another {role} face, or move or shrink the grains that cover it.",
                 ResolutionWarning, stacklevel=3)
     return throats
+
+
+def check_schedule(solver, schedule):
+    """Warn (``ResolutionWarning``) about curvatures of ``schedule`` above 1/spacing; returns them.
+
+    The level-set update clamps the interface's curvature to one per node
+    spacing (``levelset.advance.pqs_stage``), so at a larger C no meniscus
+    can be at rest: the interface advances wherever it is free, and a step
+    ends only where locks stop all of it, or at the time-step cap.  On the
+    3D rcp case (5 voxels per radius, C to 11) such steps took 59 % of the
+    wall time and moved Sw by less than 0.001 each.
+    """
+    limit = 1.0 / solver.grid.spacing
+    beyond = [float(c) for c in schedule if abs(c) > limit * (1.0 + _ROUNDING)]
+    if beyond:
+        largest = max(abs(c) for c in beyond)
+        needed = math.ceil(10.0 * largest * solver.packing.radii.min() - 1e-6) / 10.0
+        warnings.warn(
+            f"{len(beyond)} of the schedule's {len(schedule)} curvatures (C = {beyond[0]:g} to {beyond[-1]:g}) lie "
+            f"above 1/spacing = {limit:.3g}, the largest curvature the grid holds: no meniscus rests there, so each "
+            f"such step runs until the gas stops at grains and trapped water or to the time-step cap "
+            f"(max_time_steps), and gas crosses throats the grid does not resolve. End the schedule at "
+            f"{limit:.3g}, or use voxels_per_radius >= {needed:.3g} (now {solver.voxels_per_radius:g}).",
+            ResolutionWarning, stacklevel=3)
+    return beyond

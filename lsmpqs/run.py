@@ -5,6 +5,7 @@ import time
 from .grains import FixedGrains
 from .io import RunFile
 from .pqs import PQSSolver
+from .resolution import check_schedule
 
 
 def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None, grains=None):
@@ -29,6 +30,7 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     list of StepRecord
     """
     grains = grains or FixedGrains()
+    check_schedule(solver, schedule)  # warns of curvatures above 1/spacing, where no meniscus can rest
     total = total or first_index + len(schedule)
     records = []
     started = time.perf_counter()

@@ -19,7 +19,8 @@ import pytest
 from lsmpqs import Packing, PackingError, PQSSolver, SolverSettings
 from lsmpqs.packing import random_packing
 from lsmpqs.pqs import BUFFER
-from lsmpqs.resolution import ResolutionWarning, narrow_throats
+from lsmpqs.resolution import ResolutionWarning, check_schedule, narrow_throats
+from lsmpqs.run import run_schedule
 
 from geometries import (half_throat_2d, shifted, tangent_meniscus_apex, throat_2d,
                         walled_throat_2d)
@@ -232,6 +233,24 @@ def test_narrow_throat_warns_and_names_the_voxels_per_radius_that_resolve_it():
 def test_the_other_tests_geometries_do_not_warn(packing, voxels):
     # their narrowest gaps: 2 spacings (3 spheres, gap 0.2 R at 10 voxels) up to 8; contacts; overlaps
     quiet_solver(packing, voxels)
+
+
+def test_a_schedule_above_one_over_spacing_warns_and_names_the_limit():
+    # 20 voxels per radius of 1: spacing 0.05, and the curvature kernel clamps kappa at 1/spacing = 20,
+    # so no meniscus rests at C = 25 or 30; C = 20 itself is still held
+    solver = quiet_solver(throat_2d(), 20, settings=SolverSettings(max_time_steps=20))
+    with pytest.warns(ResolutionWarning) as caught:
+        assert check_schedule(solver, [5.0, 20.0, 25.0, 30.0]) == [25.0, 30.0]
+    message = str(caught[0].message)
+    print(message)
+    assert "2 of the schedule's 4 curvatures (C = 25 to 30) lie above 1/spacing = 20" in message
+    assert "voxels_per_radius >= 30 (now 20)" in message
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResolutionWarning)
+        assert check_schedule(solver, [5.0, 20.0]) == []
+    # run_schedule checks its schedule before the first step
+    with pytest.warns(ResolutionWarning, match="above 1/spacing"):
+        run_schedule(solver, [25.0], progress=False)
 
 
 BOX_2D = [[-5.0, -5.0], [5.0, 5.0]]
