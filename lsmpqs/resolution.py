@@ -1,4 +1,6 @@
-"""Can the grid represent the packing and the schedule?  Throats narrower than two spacings, closed reservoir faces,
+"""Can the grid represent the packing and the schedule?
+
+Throats narrower than two node spacings, closed reservoir faces, and
 curvatures above 1/spacing.
 
 What counts as a throat here (kept simple on purpose):
@@ -164,7 +166,7 @@ def check_resolution(solver):
     throats = narrow_throats(packing, grid.spacing, closed)
     if throats:
         narrowest = throats[0]
-        needed = math.ceil(10.0 * MIN_THROAT_SPACINGS * packing.radii.min() / narrowest.gap - 1e-6) / 10.0
+        needed = _tenths_up(MIN_THROAT_SPACINGS * packing.radii.min() / narrowest.gap)
         count, them = (f"{len(throats)} throats are", "them") if len(throats) > 1 else ("a throat is", "it")
         warnings.warn(
             f"{count} narrower than {MIN_THROAT_SPACINGS:g} node spacings ({MIN_THROAT_SPACINGS * grid.spacing:.3g}), "
@@ -209,7 +211,7 @@ def check_schedule(solver, schedule):
     beyond = [float(c) for c in schedule if abs(c) > limit * (1.0 + _ROUNDING)]
     if beyond:
         largest = max(abs(c) for c in beyond)
-        needed = math.ceil(10.0 * largest * solver.packing.radii.min() - 1e-6) / 10.0
+        needed = _tenths_up(largest * solver.packing.radii.min())
         warnings.warn(
             f"{len(beyond)} of the schedule's {len(schedule)} curvatures (C = {beyond[0]:g} to {beyond[-1]:g}) lie "
             f"above 1/spacing = {limit:.3g}, the largest curvature the grid holds: no meniscus rests there, so each "
@@ -218,3 +220,8 @@ def check_schedule(solver, schedule):
             f"{limit:.3g}, or use voxels_per_radius >= {needed:.3g} (now {solver.voxels_per_radius:g}).",
             ResolutionWarning, stacklevel=3)
     return beyond
+
+
+def _tenths_up(voxels_per_radius):
+    """A voxels_per_radius to suggest: rounded up to a tenth (a value a hair above a tenth stays on it)."""
+    return math.ceil(10.0 * voxels_per_radius - 1e-6) / 10.0
