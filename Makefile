@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv fracture demo test test-slow bench
+.PHONY: setup setup-venv fracture demo test bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -25,16 +25,13 @@ demo: setup
 # the suite under Debian's python (YADE tests in subprocesses), then the solver tests under
 # the PyPI releases (own numba cache; the kinematic case findings, pure lsmpqs physics already
 # run under Debian's python, are left out there to keep CI short); both always run, fails if
-# either fails.  `make test-slow` adds the long ones (the 3D hcp case findings).
+# either fails.
 test: setup-venv
 	rc=0; \
-	$(PY_DEBIAN) -m pytest -m "not slow" || rc=$$?; \
-	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade and not slow" \
+	$(PY_DEBIAN) -m pytest || rc=$$?; \
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade" \
 		--ignore tests/test_kinematic_findings.py || rc=$$?; \
 	exit $$rc
-
-test-slow: setup
-	$(PY_DEBIAN) -m pytest -m slow
 
 # speed benchmark under Debian's python
 bench: setup

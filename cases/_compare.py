@@ -42,6 +42,16 @@ specific interface area, branch density
 pathways
     Separate pieces of inlet-connected gas in a node plane (2D: a line)
     across the flow: how many channels the gas advances in.
+openings
+    Pairs of grains that were neighbours in the original packing and that
+    the grain moves have pushed at least one grid spacing further apart
+    (a gap the grid resolves), with gas at their midpoint at percolation:
+    the gaps the gas opened (the report's fracture-like openings, Fig. 9).
+crack plane
+    For one orientation of a crystal's planes (a normal), the gap between
+    two consecutive planes of centres that the most openings cross: gas
+    that fractures the crystal along its ordering opens mostly across one
+    such gap, a diffuse loosening across many.
 """
 from dataclasses import dataclass, field
 import os
@@ -50,6 +60,7 @@ import time
 import h5py
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from lsmpqs import plot
 from lsmpqs.grains import FixedGrains, KinematicGrains
@@ -269,6 +280,45 @@ def pathways(gas, index):
     """Separate pieces of ``gas`` in node plane ``index`` along x (2D: a node line)."""
     _, count = ndimage.label(gas[index])
     return int(count)
+
+
+def openings(run, neighbour_distance, index=None):
+    """Openings (module doc) at step ``index`` (default: percolation, or the last step): (n, 2) grain indices.
+
+    ``neighbour_distance`` is the largest centre distance of neighbours in
+    the original packing.
+    """
+    index = run.shown_index if index is None else index
+    start = run.packing.centres
+    pairs = np.array(sorted(cKDTree(start).query_pairs(neighbour_distance)), dtype=int).reshape(-1, 2)
+    now = run.centres[index]
+    growth = (np.linalg.norm(now[pairs[:, 0]] - now[pairs[:, 1]], axis=1)
+              - np.linalg.norm(start[pairs[:, 0]] - start[pairs[:, 1]], axis=1))
+    gas = run.gas(index)
+    midpoints = (now[pairs[:, 0]] + now[pairs[:, 1]]) / 2
+    nodes = np.round((midpoints - np.asarray(run.grid.origin)) / run.grid.spacing).astype(int)
+    nodes = np.clip(nodes, 0, np.array(gas.shape) - 1)
+    return pairs[(growth >= run.grid.spacing) & gas[tuple(nodes.T)]]
+
+
+def crack_plane(centres, opened, normal):
+    """The crack plane (module doc) for planes normal to ``normal``: (position along it, openings crossing it).
+
+    ``centres`` are the original packing's, ``opened`` the pairs from
+    ``openings``; the planes of centres are the distinct positions of the
+    centres along the unit normal (to 1e-6).
+    """
+    normal = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+    along = centres @ normal
+    planes = np.unique(np.round(along, 6))
+    gaps = (planes[1:] + planes[:-1]) / 2
+    if len(opened) == 0 or len(gaps) == 0:
+        return None, 0
+    low = np.minimum(along[opened[:, 0]], along[opened[:, 1]])
+    high = np.maximum(along[opened[:, 0]], along[opened[:, 1]])
+    crossing = ((low[:, None] < gaps) & (high[:, None] > gaps)).sum(axis=0)
+    best = int(np.argmax(crossing))
+    return float(gaps[best]), int(crossing[best])
 
 
 def add_shape_measures(runs):

@@ -9,9 +9,22 @@ in steps of 0.2 as in the report.  Fixed grains against the kinematic rule
 with the report's k0 = 2 and R_f = 0.8, k0 read as 2 grid spacings of the
 run (0.25 radii at the default 8 voxels per radius).
 
+Besides the three findings every case checks, the report's finding for
+this packing (Fig. 9): fracture-like openings oriented by the ordering.
+An opening is a pair of neighbours the gas pushed at least a grid spacing
+apart, with gas between them (``_compare.openings``); a fracture along
+the ordering puts most of them across one gap between two planes of
+centres of the crystal, for one of its plane orientations (the
+close-packed layers; the planes through each of the three row
+directions), where a diffuse loosening spreads them over several
+(``_compare.crack_plane``).  The gas skeleton's tips are printed, not
+checked: the report gives channels for the random pack, not the crystal,
+whose fixed grains drain nearly all at once, so that at percolation their
+gas is the lattice's whole pore space.
+
 Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
-47 x 36 x 30 grid): about 9 minutes fixed and 23 movable (with
-``--max-time-steps 1500``) on two busy cores.  Neighbours are 0.2 radii apart (``--gap``), not
+47 x 36 x 30 grid): about 2 minutes fixed and 6.5 movable on one thread,
+with two other runs sharing the two cores.  Neighbours are 0.2 radii apart (``--gap``), not
 touching as in the report: the three-sphere windows of touching spheres
 (inscribed radius 0.15 R) would need some 20 voxels per radius to be
 resolved, and their entry curvature (MS-P C R = 11.3) lies above what a
@@ -41,6 +54,12 @@ parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of th
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
+
+# Plane orientations of the crystal as hcp_packing lays it out, by their normals: the close-packed layers
+# (x-y), and the planes through each of the layers' three row directions (y, and y turned by +-60 degrees)
+CRYSTAL_PLANES = {"close-packed layers": (0.0, 0.0, 1.0), "planes along y-rows": (1.0, 0.0, 0.0),
+                  "planes along +60-degree rows": (0.5, -np.sqrt(3.0) / 2.0, 0.0),
+                  "planes along -60-degree rows": (0.5, np.sqrt(3.0) / 2.0, 0.0)}
 
 # The crystal with its defect, the grid and the schedule
 voxels = args.voxels_per_radius or (6.0 if args.smoke else 8.0)
@@ -73,13 +92,23 @@ if moved.any():
           f"{np.linalg.norm(displacement, axis=1).max():.3f}; mean |direction| along x, y, z: "
           f"{np.round(np.abs(unit).mean(axis=0), 2).tolist()}")
 
-# The report's findings
+# The report's findings: the common three, and fracture-like openings oriented by the ordering (Fig. 9):
+# the gaps the gas opened (pairs of neighbours pushed a grid spacing apart, gas between them) mostly cross
+# one gap between two planes of the crystal, for one of its plane orientations
+neighbour_distance = 1.1 * (2.0 + args.gap)       # the defect's neighbours too; next-nearest lie 1.41 d apart
+opened = _compare.openings(movable, neighbour_distance)
+cracks = {name: _compare.crack_plane(packing.centres, opened, normal) for name, normal in CRYSTAL_PLANES.items()}
+name, (position, crossing) = max(cracks.items(), key=lambda item: item[1][1])
 findings = _compare.common_findings(fixed, movable)
 findings.append(_compare.Finding(
-    f"k0 = {k0:.3g}: movable grains open few channels (fewer gas branches at percolation than fixed)",
-    movable.percolation is not None and movable.branches < fixed.branches,
-    f"skeleton tips {movable.branches} (movable) vs {fixed.branches} (fixed), junctions {movable.junctions} vs "
-    f"{fixed.junctions}"))
+    f"k0 = {k0:.3g}: fracture-like openings along the crystal's ordering (most openings cross one gap "
+    "between planes of the crystal)",
+    movable.percolation is not None and crossing > len(opened) / 2,
+    f"{len(opened)} openings at percolation (C {movable.percolation}); the most crossed gap, {name} at "
+    f"{position if position is None else round(position, 3)}, is crossed by {crossing}; per orientation "
+    + ", ".join(f"{n} {c}" for n, (_, c) in cracks.items())
+    + f"; (not checked) skeleton tips per volume {movable.branch_density:.3f} (movable) vs "
+      f"{fixed.branch_density:.3f} (fixed)"))
 _compare.print_findings(findings)
 
 # Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation

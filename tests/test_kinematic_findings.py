@@ -13,7 +13,10 @@ one behaviour the report describes:
   lower (or equal) curvature;
 * 3D random close pack: movable grains form channels (fewer skeleton tips
   per gas volume) with a smaller gas/water interface area per gas volume at
-  percolation.
+  percolation;
+* 3D hcp with a defect: the gaps the gas opens between neighbours lie
+  mostly across one gap between planes of the crystal (fracture-like
+  openings along the ordering).
 
 The small versions are the cases' ``--smoke`` settings (or smaller), so the
 numbers differ from the full cases; the direction of each effect is what
@@ -28,8 +31,9 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases"))
 import _compare  # noqa: E402
+from lsmpqs.grid import Grid  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.packing import (cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
+from lsmpqs.packing import (Packing, cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
                             triangular_lattice)
 
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
@@ -185,14 +189,62 @@ def test_section_movable_grains_hold_more_water_at_the_end(section):
     assert movable.final_saturation > fixed.final_saturation
 
 
-@pytest.mark.slow
-def test_hcp_common_findings(tmp_path_factory):
-    packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=0.2)
+HCP_GAP = 0.2
+
+
+@pytest.fixture(scope="module")
+def hcp(tmp_path_factory):
+    packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=HCP_GAP)
     voxels = _compare.voxels_for(packing, 6)
-    fixed, movable = _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
-                            (2.0 / 6.0,), 4000)
+    return packing, _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
+                           (2.0 / 6.0,), 4000)
+
+
+def test_hcp_common_findings(hcp):
+    _, (fixed, movable) = hcp
     failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
+
+
+def test_hcp_movable_grains_open_fracture_like_gaps_along_the_crystal_planes(hcp):
+    # the case's finding: most openings at percolation cross one gap between planes of centres, for one of
+    # the crystal's plane orientations (the close-packed layers, the planes along each row direction)
+    packing, (_, movable) = hcp
+    opened = _compare.openings(movable, 1.1 * (2.0 + HCP_GAP))
+    normals = [(0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.5, -np.sqrt(3.0) / 2.0, 0.0), (0.5, np.sqrt(3.0) / 2.0, 0.0)]
+    crossing = max(_compare.crack_plane(packing.centres, opened, n)[1] for n in normals)
+    assert len(opened) > 0
+    assert crossing > len(opened) / 2
+
+
+def test_crack_plane_finds_the_gap_a_crack_opens_and_not_a_diffuse_loosening():
+    # a cubic block of centres 2 apart; a crack between the planes x = 2 and x = 4 opens the 9 bonds across it
+    centres = np.array([(x, y, z) for x in (0, 2, 4, 6) for y in (0, 2, 4) for z in (0, 2, 4)], dtype=float)
+    index = {tuple(c): i for i, c in enumerate(centres)}
+    crack = np.array([(index[(2, y, z)], index[(4, y, z)]) for y in (0, 2, 4) for z in (0, 2, 4)])
+    assert _compare.crack_plane(centres, crack, (1, 0, 0)) == (3.0, 9)
+    assert _compare.crack_plane(centres, crack, (0, 1, 0))[1] == 0     # bonds along x cross no y plane
+    # one bond opened across each of the three x gaps: the most crossed gap holds a third of them
+    diffuse = np.array([(index[(0, 0, 0)], index[(2, 0, 0)]), (index[(2, 2, 2)], index[(4, 2, 2)]),
+                        (index[(4, 4, 4)], index[(6, 4, 4)])])
+    assert _compare.crack_plane(centres, diffuse, (1, 0, 0))[1] == 1
+    assert _compare.crack_plane(centres, crack[:0], (1, 0, 0)) == (None, 0)
+
+
+def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_them():
+    # four disks in a row 2.2 apart; the last two move +0.5 along x: only the pair (1, 2) opens
+    start = np.array([[1.0, 1.0], [3.2, 1.0], [5.4, 1.0], [7.6, 1.0]])
+    moved = start + np.array([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]])
+    grid = Grid((90, 21), 0.1, (0.0, 0.0))
+    run = _compare.Run(label="test", k0=0.1, path="", curvature=np.array([4.0]), saturation=np.array([0.5]),
+                       percolated=np.array([True]), area=np.array([1.0]), converged=np.array([True]),
+                       moved=np.array([2]), centres=moved[None], packing=Packing(start, np.ones(4), [[0.0, 0.0], [8.6, 2.0]]),
+                       grid=grid)
+    for gas, expected in ((np.ones(grid.shape, bool), [[1, 2]]), (np.zeros(grid.shape, bool), [])):
+        run.gas = lambda index, gas=gas: gas
+        assert _compare.openings(run, 2.5).tolist() == expected
+    run.centres = (start + np.array([[0.0, 0.0], [0.0, 0.0], [0.09, 0.0], [0.09, 0.0]]))[None]
+    assert _compare.openings(run, 2.5).tolist() == []          # 0.09 < one grid spacing: not resolved
 
 
 def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(capsys):
