@@ -282,15 +282,19 @@ def pathways(gas, index):
     return int(count)
 
 
-def openings(run, neighbour_distance, index=None):
+def openings(run, index=None):
     """Openings (module doc) at step ``index`` (default: percolation, or the last step): (n, 2) grain indices.
 
-    ``neighbour_distance`` is the largest centre distance of neighbours in
-    the original packing.
+    Neighbours are the pairs of the original packing whose centres lie
+    within 1.1 times its median nearest-neighbour distance: in a crystal,
+    its nearest neighbours and a defect's (next-nearest ones in hcp lie
+    1.41 times as far).
     """
     index = run.shown_index if index is None else index
     start = run.packing.centres
-    pairs = np.array(sorted(cKDTree(start).query_pairs(neighbour_distance)), dtype=int).reshape(-1, 2)
+    tree = cKDTree(start)
+    nearest = np.median(tree.query(start, k=2)[0][:, 1])
+    pairs = np.array(sorted(tree.query_pairs(1.1 * nearest)), dtype=int).reshape(-1, 2)
     now = run.centres[index]
     growth = (np.linalg.norm(now[pairs[:, 0]] - now[pairs[:, 1]], axis=1)
               - np.linalg.norm(start[pairs[:, 0]] - start[pairs[:, 1]], axis=1))
@@ -319,6 +323,25 @@ def crack_plane(centres, opened, normal):
     crossing = ((low[:, None] < gaps) & (high[:, None] > gaps)).sum(axis=0)
     best = int(np.argmax(crossing))
     return float(gaps[best]), int(crossing[best])
+
+
+def fracture_finding(movable, plane_normals):
+    """The report's finding for an ordered packing (Fig. 9): fracture-like openings along its ordering.
+
+    It holds if the movable run percolates and more than half of its
+    openings at percolation cross one crack plane, for one of the crystal's
+    plane orientations ``plane_normals`` ({name: normal}).
+    """
+    opened = openings(movable)
+    cracks = {name: crack_plane(movable.packing.centres, opened, normal) for name, normal in plane_normals.items()}
+    name, (position, crossing) = max(cracks.items(), key=lambda item: item[1][1])
+    where = "" if position is None else f", {name} at {position:.3f},"
+    return Finding(
+        f"k0 = {movable.k0:g}: fracture-like openings along the crystal's ordering (most openings at percolation "
+        "cross one gap between planes of the crystal)",
+        movable.percolation is not None and crossing > len(opened) / 2,
+        f"{len(opened)} openings at percolation C {movable.percolation}; the most crossed gap{where} is crossed by "
+        f"{crossing}; the most crossed per orientation: " + ", ".join(f"{n} {c}" for n, (_, c) in cracks.items()))
 
 
 def add_shape_measures(runs):

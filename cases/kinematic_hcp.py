@@ -31,7 +31,7 @@ resolved, and their entry curvature (MS-P C R = 11.3) lies above what a
 coarse grid holds (about 1/spacing).  With the gap the lattice's windows
 enter near C R = 6.4 (MS-P), so the schedule ends at 8.45, not 13.45.
 
-    python3 cases/kinematic_hcp.py [--out runs/kinematic_hcp] [--smoke]
+    python3 cases/kinematic_hcp.py [--out runs/kinematic_hcp] [--smoke] [--rows 4]
 """
 import argparse
 import os
@@ -42,11 +42,12 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.packing import hcp_packing, write_text  # noqa: E402
+from lsmpqs.packing import HCP_PLANE_NORMALS, hcp_packing, write_text  # noqa: E402
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_hcp", help="folder for run files and figures")
 parser.add_argument("--smoke", action="store_true", help="3 rows, coarser grid, steps of 0.5")
+parser.add_argument("--rows", type=int, help="rows of spheres along the flow (default 4; smoke 3)")
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 8; smoke 6)")
 parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbouring spheres, in radii")
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
@@ -55,15 +56,9 @@ parser.add_argument("--reuse", action="store_true", help="read back run files in
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
 
-# Plane orientations of the crystal as hcp_packing lays it out, by their normals: the close-packed layers
-# (x-y), and the planes through each of the layers' three row directions (y, and y turned by +-60 degrees)
-CRYSTAL_PLANES = {"close-packed layers": (0.0, 0.0, 1.0), "planes along y-rows": (1.0, 0.0, 0.0),
-                  "planes along +60-degree rows": (0.5, -np.sqrt(3.0) / 2.0, 0.0),
-                  "planes along -60-degree rows": (0.5, np.sqrt(3.0) / 2.0, 0.0)}
-
 # The crystal with its defect, the grid and the schedule
 voxels = args.voxels_per_radius or (6.0 if args.smoke else 8.0)
-rows = 3 if args.smoke else 4
+rows = args.rows or (3 if args.smoke else 4)
 schedule = curvature_schedule(4.05, 8.05, 0.5, +1) if args.smoke else curvature_schedule(4.05, 8.45, 0.2, +1)
 packing = hcp_packing(n_x=rows, n_y=2, n_layers=3, gap=args.gap)
 defect = int(np.argmin(packing.radii))
@@ -92,23 +87,8 @@ if moved.any():
           f"{np.linalg.norm(displacement, axis=1).max():.3f}; mean |direction| along x, y, z: "
           f"{np.round(np.abs(unit).mean(axis=0), 2).tolist()}")
 
-# The report's findings: the common three, and fracture-like openings oriented by the ordering (Fig. 9):
-# the gaps the gas opened (pairs of neighbours pushed a grid spacing apart, gas between them) mostly cross
-# one gap between two planes of the crystal, for one of its plane orientations
-neighbour_distance = 1.1 * (2.0 + args.gap)       # the defect's neighbours too; next-nearest lie 1.41 d apart
-opened = _compare.openings(movable, neighbour_distance)
-cracks = {name: _compare.crack_plane(packing.centres, opened, normal) for name, normal in CRYSTAL_PLANES.items()}
-name, (position, crossing) = max(cracks.items(), key=lambda item: item[1][1])
-findings = _compare.common_findings(fixed, movable)
-findings.append(_compare.Finding(
-    f"k0 = {k0:.3g}: fracture-like openings along the crystal's ordering (most openings cross one gap "
-    "between planes of the crystal)",
-    movable.percolation is not None and crossing > len(opened) / 2,
-    f"{len(opened)} openings at percolation (C {movable.percolation}); the most crossed gap, {name} at "
-    f"{position if position is None else round(position, 3)}, is crossed by {crossing}; per orientation "
-    + ", ".join(f"{n} {c}" for n, (_, c) in cracks.items())
-    + f"; (not checked) skeleton tips per volume {movable.branch_density:.3f} (movable) vs "
-      f"{fixed.branch_density:.3f} (fixed)"))
+# The report's findings: the common three, and fracture-like openings oriented by the ordering (Fig. 9)
+findings = _compare.common_findings(fixed, movable) + [_compare.fracture_finding(movable, HCP_PLANE_NORMALS)]
 _compare.print_findings(findings)
 
 # Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation

@@ -315,6 +315,13 @@ def triangular_lattice(n_columns=8, n_rows=5, half_gap=0.1, radius=1.0, defect_r
     return Packing(centres, np.full(len(centres), float(radius)), box)
 
 
+# The plane orientations of the crystal as ``hcp_packing`` lays it out, by their normals: the close-packed
+# layers (x-y), and the planes through each of the layers' three row directions (y, and y turned by +-60 degrees)
+HCP_PLANE_NORMALS = {"close-packed layers": (0.0, 0.0, 1.0), "planes along the y rows": (1.0, 0.0, 0.0),
+                     "planes along the +60-degree rows": (0.5, -np.sqrt(3.0) / 2.0, 0.0),
+                     "planes along the -60-degree rows": (0.5, np.sqrt(3.0) / 2.0, 0.0)}
+
+
 def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defect_shift=(0.0, 0.15, 0.0),
                 defect_scale=0.8, clearance=None):
     """Equal spheres in hexagonal close packing, one defect sphere at the inlet moved and shrunk (report, Fig. 8).
@@ -357,6 +364,10 @@ def hcp_packing(n_x=4, n_y=3, n_layers=3, radius=1.0, gap=0.0, defect=None, defe
     Returns
     -------
     Packing
+
+    See Also
+    --------
+    HCP_PLANE_NORMALS : the crystal's plane orientations in this layout.
     """
     if n_x < 2 or n_y < 1 or n_layers < 2:
         raise PackingError("the hcp block needs at least 2 rows, 1 period across and 2 layers")

@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 import _compare  # noqa: E402
 from lsmpqs.grid import Grid  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.packing import (Packing, cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
+from lsmpqs.packing import (HCP_PLANE_NORMALS, Packing, cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
                             triangular_lattice)
 
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
@@ -189,12 +189,9 @@ def test_section_movable_grains_hold_more_water_at_the_end(section):
     assert movable.final_saturation > fixed.final_saturation
 
 
-HCP_GAP = 0.2
-
-
 @pytest.fixture(scope="module")
 def hcp(tmp_path_factory):
-    packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=HCP_GAP)
+    packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=0.2)
     voxels = _compare.voxels_for(packing, 6)
     return packing, _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
                            (2.0 / 6.0,), 4000)
@@ -207,14 +204,9 @@ def test_hcp_common_findings(hcp):
 
 
 def test_hcp_movable_grains_open_fracture_like_gaps_along_the_crystal_planes(hcp):
-    # the case's finding: most openings at percolation cross one gap between planes of centres, for one of
-    # the crystal's plane orientations (the close-packed layers, the planes along each row direction)
-    packing, (_, movable) = hcp
-    opened = _compare.openings(movable, 1.1 * (2.0 + HCP_GAP))
-    normals = [(0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.5, -np.sqrt(3.0) / 2.0, 0.0), (0.5, np.sqrt(3.0) / 2.0, 0.0)]
-    crossing = max(_compare.crack_plane(packing.centres, opened, n)[1] for n in normals)
-    assert len(opened) > 0
-    assert crossing > len(opened) / 2
+    _, (_, movable) = hcp
+    finding = _compare.fracture_finding(movable, HCP_PLANE_NORMALS)
+    assert finding.holds, finding.measured
 
 
 def test_crack_plane_finds_the_gap_a_crack_opens_and_not_a_diffuse_loosening():
@@ -242,9 +234,9 @@ def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_th
                        grid=grid)
     for gas, expected in ((np.ones(grid.shape, bool), [[1, 2]]), (np.zeros(grid.shape, bool), [])):
         run.gas = lambda index, gas=gas: gas
-        assert _compare.openings(run, 2.5).tolist() == expected
+        assert _compare.openings(run).tolist() == expected
     run.centres = (start + np.array([[0.0, 0.0], [0.0, 0.0], [0.09, 0.0], [0.09, 0.0]]))[None]
-    assert _compare.openings(run, 2.5).tolist() == []          # 0.09 < one grid spacing: not resolved
+    assert _compare.openings(run).tolist() == []          # 0.09 < one grid spacing: not resolved
 
 
 def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(capsys):
