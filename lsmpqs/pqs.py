@@ -27,6 +27,7 @@ import time
 import warnings
 
 import numpy as np
+from scipy import ndimage
 
 from .connectivity import (dilate, face_mask, face_slice, gas_connected_to_inlet, parse_face, percolates,
                            water_connected_to_outlet)
@@ -230,18 +231,27 @@ class PQSSolver:
     def move_grains(self, centres):
         """Put the grains at new ``centres`` and re-mask the interface on the new pore space.
 
-        psi is rebuilt; gas cannot sit inside a grain (phi >= psi), and space a
-        grain vacated keeps the positive phi it had inside the grain, so it
-        fills with water, which the gas may invade when the interface is next
-        equilibrated.  Locked gas under a grain's new position is released,
-        and the next drainage step starts from a fresh morphological jump,
-        since pores may have opened at the current curvature.
+        psi is rebuilt; gas cannot sit inside a grain (phi >= psi).  Space a
+        grain vacated fills with the fluid that touched the grain's surface
+        there: each vacated node takes phi from the nearest node of the old
+        pore space.  So gas follows a grain it pushes, and water is not
+        left behind it, enclosed by that gas and trapped at the next check,
+        as it would be if vacated space kept the positive phi of the grain's
+        inside.  Locked gas under a grain's new position is released, and
+        the next drainage step starts from a fresh morphological jump, since
+        pores may have opened at the current curvature.
         """
+        old_pore = self.psi < 0
         self.packing = self.packing.moved(centres)
         self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
         self._pore_volume = self._volume(self.psi)
         self.gas_lock[self.psi > 0] = np.inf
-        self._install(np.maximum(self.phi, self.psi))
+        phi = self.phi
+        vacated = ~old_pore & (self.psi < 0)
+        if vacated.any():
+            nearest_pore = ndimage.distance_transform_edt(~old_pore, return_distances=False, return_indices=True)
+            phi[vacated] = phi[tuple(axis[vacated] for axis in nearest_pore)]
+        self._install(np.maximum(phi, self.psi))
         self.last_curvature = -np.inf
 
     # --- measurements --------------------------------------------------------------------

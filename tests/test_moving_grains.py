@@ -12,7 +12,7 @@ import numpy as np
 from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.grains import KinematicGrains
 from lsmpqs.kinematic import KinematicRule
-from lsmpqs.packing import triangular_lattice
+from lsmpqs.packing import Packing, triangular_lattice
 from lsmpqs.pqs import PQSSolver, curvature_schedule
 from lsmpqs.run import run_schedule
 
@@ -37,3 +37,18 @@ def test_kinematic_moves_keep_phi_finite_gas_out_of_grains_and_no_orphans():
         moved += step.moved
         assert_sound(solver)
     assert moved > 0, "no grain moved: the test checks nothing"
+
+
+def test_space_a_grain_vacates_fills_with_the_fluid_that_touched_it():
+    # One disk, 10 voxels per radius, moved 0.4 R along x.  Surrounded by gas, the crescent it leaves
+    # must be gas: kept as water it would be enclosed by gas, trapped, and counted as irreducible water.
+    # Surrounded by water, the crescent is water.
+    packing = Packing([[2.0, 2.0]], [1.0], [[0.0, 0.0], [5.0, 4.0]])
+    for initial_gas, phase in ((-np.ones((51, 41)), "gas"), (None, "water")):
+        solver = PQSSolver(packing, 10, initial_gas=initial_gas)
+        old_solid = solver.psi > 0
+        solver.move_grains([[2.4, 2.0]])
+        vacated = old_solid & (solver.psi < 0)
+        assert vacated.sum() > 50, "the move vacates too little to check"
+        assert_sound(solver)
+        assert ((solver.phi[vacated] < 0) if phase == "gas" else (solver.phi[vacated] > 0)).all(), phase
