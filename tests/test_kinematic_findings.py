@@ -164,12 +164,16 @@ def section(tmp_path_factory):
                            _compare.voxels_for(packing, 8), (0.1,), 10000)
 
 
-SECTION_NOT_REPRODUCED = (
+SECTION_NOT_GRADUAL = (
     "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
-    "jump, and the movable grains' own breakthrough is as large: largest drop 0.163 against 0.131 here; in the "
-    "full case (12 voxels per radius, steps of 0.2) 0.185 against 0.132 for k0 = 0.1, though 0.120 for k0 = 0.2; "
-    "over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for k0 = 0.1 and 3 of 3 for 0.2 "
+    "jump, and the movable grains' own breakthrough is as large: largest drop 0.175 against 0.131 here; in the "
+    "full case (12 voxels per radius, steps of 0.2) 0.126 against 0.132 for k0 = 0.1, but 0.172 for k0 = 0.2; "
+    "over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for each k0 "
     "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2)")
+SECTION_NOT_WETTER = (
+    "with the space a grain vacates filled by the fluid that touched it (PQSSolver.move_grains), movable grains "
+    "do not end wetter on this section: final Sw 0.181 against 0.203 here; in the full case 0.187 and 0.210 "
+    "(k0 = 0.1, 0.2) against 0.244, and over the sections of seeds 4, 6 and 7 in 1 of 3 for each k0 (seed 6)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -178,12 +182,13 @@ def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
     assert _compare.common_findings(fixed, movable)[0].holds
 
 
-@pytest.mark.xfail(reason=SECTION_NOT_REPRODUCED, strict=True)
+@pytest.mark.xfail(reason=SECTION_NOT_GRADUAL, strict=True)
 def test_section_movable_curve_is_more_gradual(section):
     _, (fixed, movable) = section
     assert movable.largest_drop < fixed.largest_drop
 
 
+@pytest.mark.xfail(reason=SECTION_NOT_WETTER, strict=True)
 def test_section_movable_grains_hold_more_water_at_the_end(section):
     _, (fixed, movable) = section
     assert movable.final_saturation > fixed.final_saturation
