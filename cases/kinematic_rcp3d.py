@@ -12,10 +12,10 @@ C6 = 5.38, C7 = 5.58); in steps of 0.5 every run percolates at the same
 step and the gas at percolation cannot be told apart.
 
 Kept affordable on purpose: about 50 spheres and 5 nodes per radius (a
-36^3 grid): 6 to 45 minutes a run on one thread, 50 to 100 minutes for
+36^3 grid): 4 to 45 minutes a run on one thread, 16 to 100 minutes for
 the four runs of a seed with two or three jobs sharing the two cores
-(37-69 % of it in steps capped above C = 1/spacing); the report's runs
-were larger and finer.  The narrowest gaps between spheres are not
+(0-69 % of it in steps capped above C = 1/spacing, seeds 1-5); the
+report's runs were larger and finer.  The narrowest gaps between spheres are not
 resolved at this grid (the solver warns), which shifts entry curvatures
 but treats fixed and movable grains alike.  k0 is a length: the defaults
 0.1, 0.2, 0.4 radii are 0.5, 1 and 2 grid spacings here, or 1, 2 and 4
@@ -138,6 +138,6 @@ for seed in args.seeds:
 
 if len(args.seeds) == 1:
     print("one sample: its gas path decides the wetter end and the trend with k0 by a step or two; "
-          "--seeds 1 2 3 4 5 drains an ensemble (50 to 100 minutes a seed on one thread)")
+          "--seeds 1 2 3 4 5 drains an ensemble (16 to 100 minutes a seed on one thread)")
 else:
     _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
