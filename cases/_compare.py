@@ -282,15 +282,15 @@ def pathways(gas, index):
     return int(count)
 
 
-def openings(run, index=None):
-    """Openings (module doc) at step ``index`` (default: percolation, or the last step): (n, 2) grain indices.
+def openings(run):
+    """Openings (module doc) at percolation, or the last step if the gas never spans: (n, 2) grain indices.
 
     Neighbours are the pairs of the original packing whose centres lie
     within 1.1 times its median nearest-neighbour distance: in a crystal,
     its nearest neighbours and a defect's (next-nearest ones in hcp lie
     1.41 times as far).
     """
-    index = run.shown_index if index is None else index
+    index = run.shown_index
     start = run.packing.centres
     tree = cKDTree(start)
     nearest = np.median(tree.query(start, k=2)[0][:, 1])
