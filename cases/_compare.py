@@ -300,7 +300,7 @@ def openings(run):
               - np.linalg.norm(start[pairs[:, 0]] - start[pairs[:, 1]], axis=1))
     gas = run.gas(index)
     midpoints = (now[pairs[:, 0]] + now[pairs[:, 1]]) / 2
-    nodes = np.round((midpoints - np.asarray(run.grid.origin)) / run.grid.spacing).astype(int)
+    nodes = np.round(run.grid.to_voxel(midpoints)).astype(int)
     nodes = np.clip(nodes, 0, np.array(gas.shape) - 1)
     return pairs[(growth >= run.grid.spacing) & gas[tuple(nodes.T)]]
 

@@ -31,10 +31,10 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases"))
 import _compare  # noqa: E402
-from lsmpqs.grid import Grid  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.packing import (HCP_PLANE_NORMALS, Packing, cross_section, hcp_packing, random_close_packing, remove_near,  # noqa: E402
-                            triangular_lattice)
+from lsmpqs.grid import Grid  # noqa: E402
+from lsmpqs.packing import (HCP_PLANE_NORMALS, Packing, cross_section, hcp_packing,  # noqa: E402
+                            random_close_packing, remove_near, triangular_lattice)
 
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
 LATTICE_K0 = (0.1, 0.2)         # 1 and 2 grid spacings
@@ -233,10 +233,10 @@ def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_th
     start = np.array([[1.0, 1.0], [3.2, 1.0], [5.4, 1.0], [7.6, 1.0]])
     moved = start + np.array([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]])
     grid = Grid((90, 21), 0.1, (0.0, 0.0))
+    packing = Packing(start, np.ones(4), [[0.0, 0.0], [8.6, 2.0]])
     run = _compare.Run(label="test", k0=0.1, path="", curvature=np.array([4.0]), saturation=np.array([0.5]),
                        percolated=np.array([True]), area=np.array([1.0]), converged=np.array([True]),
-                       moved=np.array([2]), centres=moved[None], packing=Packing(start, np.ones(4), [[0.0, 0.0], [8.6, 2.0]]),
-                       grid=grid)
+                       moved=np.array([2]), centres=moved[None], packing=packing, grid=grid)
     for gas, expected in ((np.ones(grid.shape, bool), [[1, 2]]), (np.zeros(grid.shape, bool), [])):
         run.gas = lambda index, gas=gas: gas
         assert _compare.openings(run).tolist() == expected
