@@ -72,6 +72,7 @@ from lsmpqs.run import drain
 ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
 INLET = (0, -1)        # every case drains from x- to x+
 SKELETON_SKIP = 2      # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
+RCP_TIME_STEPS_PER_VOXEL2 = 160   # the 3D random pack's cap per curvature step: 4000 at 5 voxels per radius
 
 
 @dataclass

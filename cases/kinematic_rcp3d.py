@@ -50,7 +50,9 @@ parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths i
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
-parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
+parser.add_argument("--max-time-steps", type=int,
+                    help="cap per equilibration (default 160 x voxels-per-radius^2, 4000 at 5: the time step "
+                         "scales with the spacing squared)")
 args = parser.parse_args()
 
 
@@ -106,7 +108,7 @@ side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
-settings = SolverSettings(max_time_steps=args.max_time_steps)
+settings = SolverSettings(max_time_steps=args.max_time_steps or int(_compare.RCP_TIME_STEPS_PER_VOXEL2 * voxels ** 2))
 spacing = 1.0 / voxels
 
 runs_by_seed, findings_by_seed = [], []
