@@ -20,7 +20,8 @@ resolved at this grid (the solver warns), which shifts entry curvatures
 but treats fixed and movable grains alike.  k0 is a length: the defaults
 0.1, 0.2, 0.4 radii are 0.5, 1 and 2 grid spacings here, or 1, 2 and 4
 spacings of a 10 voxels-per-radius grid (the report's grid units are
-unknown).
+unknown).  ``benchmarks/kinematic_resolution.py`` drains the smoke sample
+at 5, 7 and 10 voxels per radius: what refining changes, and what it costs.
 
 On one sample some findings are decided by a step or two of one gas
 path; ``--seeds 1 2 3`` drains a sample per seed and adds the ensemble:

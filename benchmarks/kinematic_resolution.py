@@ -1,0 +1,134 @@
+"""What refining the grid does to the kinematic findings, and what it costs (issue 3).
+
+The 3D random-pack case (``cases/kinematic_rcp3d.py``) runs at 5 voxels per
+radius, where C = 1/spacing = 5 lies inside its schedule: from there on the
+grid holds no meniscus, and the final (irreducible) water saturation comes
+from steps where gas crosses throats the grid does not resolve.  This
+benchmark drains the case's smoke sample (a cube of side 5, solid fraction
+0.6, fixed grains against k0 = 0.3 radii at R_f = 0.8, C = 3, 4, ..., 11)
+for several seeds at several resolutions, and prints per resolution which
+of the three common findings hold on how many seeds, the mean measures, and
+the wall time against the coarsest resolution.  The cap per curvature step
+scales with the time step (dt ~ dx^2) as in the case: 160 x
+voxels_per_radius^2, 4000 at 5 voxels per radius.
+
+    python3 benchmarks/kinematic_resolution.py [--voxels-per-radius 5 7 10] [--seeds 1 2 3 4] [--reuse]
+
+Writes run files under ``--out`` (one folder per resolution and seed),
+``benchmarks/results/kinematic_resolution.csv`` and ``.png``.  With
+``--reuse`` finished run files are read back, so the resolutions or seeds
+can be run in separate processes and the table made afterwards.
+"""
+import argparse
+import csv
+import os
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "cases"))
+import _compare  # noqa: E402
+from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.packing import random_close_packing  # noqa: E402
+
+SIDE, SOLID_FRACTION, K0, RIGID_FRACTION = 5.0, 0.6, 0.3, 0.8
+SCHEDULE = curvature_schedule(3.0, 11.0, 1.0, +1)
+FINDINGS = ("earlier entry", "more gradual", "wetter end")
+
+parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+parser.add_argument("--voxels-per-radius", type=float, nargs="+", default=[5.0, 7.0, 10.0])
+parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4])
+parser.add_argument("--out", default="runs/kinematic_resolution", help="folder for the run files")
+parser.add_argument("--reuse", action="store_true", help="read back run files that hold the whole schedule")
+parser.add_argument("--results", default=os.path.join(HERE, "results"), help="folder for the csv and png")
+args = parser.parse_args()
+if min(args.voxels_per_radius) <= 0:
+    parser.error("--voxels-per-radius must be positive")
+
+
+def saturation_at(run, curvature):
+    """Sw at the last step with C <= ``curvature``."""
+    return float(run.saturation[np.flatnonzero(run.curvature <= curvature + 1e-9)[-1]])
+
+
+def mean_of(group, name, digits):
+    """The mean of ``name`` over ``group``'s rows, formatted; nan where a run never drained or percolated."""
+    return f"{np.nanmean([np.nan if r[name] is None else r[name] for r in group]):.{digits}f}"
+
+
+rows = []
+for voxels in sorted(args.voxels_per_radius):
+    settings = SolverSettings(max_time_steps=int(_compare.RCP_TIME_STEPS_PER_VOXEL2 * voxels ** 2))
+    resolved = voxels  # 1/spacing in unit radii: the largest curvature the grid holds
+    for seed in args.seeds:
+        out = os.path.join(args.out, f"vpr_{voxels:g}", f"seed_{seed}")
+        print(f"\n=== {voxels:g} voxels per radius, seed {seed}: {out}", flush=True)
+        packing = random_close_packing(SIDE, 3, solid_fraction=SOLID_FRACTION, seed=seed)
+        fixed, movable = _compare.drain_fixed_and_movable(packing, SCHEDULE, voxels, out, [K0], RIGID_FRACTION,
+                                                          settings=settings, reuse=args.reuse)
+        held = [f.holds for f in _compare.common_findings(fixed, movable)]
+        rows.append(dict(
+            voxels_per_radius=voxels, seed=seed,
+            entry_fixed=fixed.entry, entry_movable=movable.entry,
+            percolation_fixed=fixed.percolation, percolation_movable=movable.percolation,
+            largest_drop_fixed=fixed.largest_drop, largest_drop_movable=movable.largest_drop,
+            sw_resolved_fixed=saturation_at(fixed, resolved), sw_resolved_movable=saturation_at(movable, resolved),
+            final_sw_fixed=fixed.final_saturation, final_sw_movable=movable.final_saturation,
+            unconverged=int((~fixed.converged).sum() + (~movable.converged).sum()),
+            wall_seconds=fixed.wall_seconds + movable.wall_seconds,
+            **{name.replace(" ", "_"): holds for name, holds in zip(FINDINGS, held)}))
+
+os.makedirs(args.results, exist_ok=True)
+csv_path = os.path.join(args.results, "kinematic_resolution.csv")
+with open(csv_path, "w", newline="") as handle:
+    writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+
+# Per resolution: findings held over the seeds, mean measures, cost against the coarsest
+resolutions = sorted({r["voxels_per_radius"] for r in rows})
+baseline = np.mean([r["wall_seconds"] for r in rows if r["voxels_per_radius"] == resolutions[0]])
+print(f"\nsmoke rcp sample (side {SIDE:g}), fixed against k0 = {K0:g}, seeds {' '.join(map(str, args.seeds))}; "
+      "means over the seeds (fixed / movable)")
+print(f"{'vpr':>4} {'entry':>11} {'percolation':>11} {'largest drop':>13} {'Sw at C=1/dx':>13} {'final Sw':>13} "
+      f"{'unconv':>6} {'wall s':>7} {'x cost':>6}  " + "  ".join(FINDINGS))
+for voxels in resolutions:
+    group = [r for r in rows if r["voxels_per_radius"] == voxels]
+    cells = [f"{mean_of(group, m + '_fixed', 2)}/{mean_of(group, m + '_movable', 2)}" for m in ("entry", "percolation")]
+    cells += [f"{mean_of(group, m + '_fixed', 3)}/{mean_of(group, m + '_movable', 3)}"
+              for m in ("largest_drop", "sw_resolved", "final_sw")]
+    wall = np.mean([r["wall_seconds"] for r in group])
+    held = "  ".join(f"{sum(r[n.replace(' ', '_')] for r in group)} of {len(group)}".rjust(len(n)) for n in FINDINGS)
+    print(f"{voxels:>4g} {cells[0]:>11} {cells[1]:>11} {cells[2]:>13} {cells[3]:>13} {cells[4]:>13} "
+          f"{sum(r['unconverged'] for r in group):>6} {wall:>7.0f} {wall / baseline:>6.1f}  {held}")
+
+# Figure: the wetter-end margin per seed against resolution, and the cost
+import matplotlib  # noqa: E402
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+fig, (margin, cost) = plt.subplots(1, 2, figsize=(10, 4))
+for seed in args.seeds:
+    group = [r for r in rows if r["seed"] == seed]
+    x = [r["voxels_per_radius"] for r in group]
+    margin.plot(x, [r["final_sw_movable"] - r["final_sw_fixed"] for r in group], "o-", label=f"seed {seed}, C = 11")
+    margin.plot(x, [r["sw_resolved_movable"] - r["sw_resolved_fixed"] for r in group], "x:", color="grey")
+    cost.plot(x, [r["wall_seconds"] / 60 for r in group], "o-", label=f"seed {seed}")
+margin.plot([], [], "x:", color="grey", label="at C = 1/spacing")
+margin.axhline(0.0, color="k", lw=0.8)
+margin.set(xlabel="voxels per radius", ylabel="Sw movable - Sw fixed",
+           title="wetter end: above 0 where movable grains hold more water")
+margin.legend(fontsize=8)
+x = np.array(resolutions)
+cost.plot(x, baseline / 60 * (x / x[0]) ** 4, "k--", lw=0.8, label="~ voxels^4 (band nodes x time steps)")
+cost.set(xlabel="voxels per radius", ylabel="wall minutes (fixed + movable, one thread)", xscale="log", yscale="log",
+         title="cost")
+cost.legend(fontsize=8)
+for axes in (margin, cost):
+    axes.set_xticks(resolutions, [f"{v:g}" for v in resolutions])
+    axes.minorticks_off()
+fig.tight_layout()
+png_path = os.path.join(args.results, "kinematic_resolution.png")
+fig.savefig(png_path, dpi=110)
+print(f"\n{csv_path}\n{png_path}")
