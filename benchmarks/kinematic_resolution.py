@@ -43,8 +43,9 @@ parser.add_argument("--out", default="runs/kinematic_resolution", help="folder f
 parser.add_argument("--reuse", action="store_true", help="read back run files that hold the whole schedule")
 parser.add_argument("--results", default=os.path.join(HERE, "results"), help="folder for the csv and png")
 args = parser.parse_args()
-if min(args.voxels_per_radius) <= 0:
-    parser.error("--voxels-per-radius must be positive")
+if min(args.voxels_per_radius) < SCHEDULE[0]:
+    parser.error(f"--voxels-per-radius must be at least {SCHEDULE[0]:g}: on a coarser grid every curvature of the "
+                 "schedule lies above 1/spacing, where no meniscus rests")
 
 
 def saturation_at(run, curvature):
@@ -120,8 +121,8 @@ margin.axhline(0.0, color="k", lw=0.8)
 margin.set(xlabel="voxels per radius", ylabel="Sw movable - Sw fixed",
            title="wetter end: above 0 where movable grains hold more water")
 margin.legend(fontsize=8)
-x = np.array(resolutions)
-cost.plot(x, baseline / 60 * (x / x[0]) ** 4, "k--", lw=0.8, label="~ voxels^4 (band nodes x time steps)")
+grid = np.array(resolutions)
+cost.plot(grid, baseline / 60 * (grid / grid[0]) ** 4, "k--", lw=0.8, label="~ voxels^4 (band nodes x time steps)")
 cost.set(xlabel="voxels per radius", ylabel="wall minutes (fixed + movable, one thread)", xscale="log", yscale="log",
          title="cost")
 cost.legend(fontsize=8)
