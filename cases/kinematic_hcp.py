@@ -22,6 +22,14 @@ checked: the report gives channels for the random pack, not the crystal,
 whose fixed grains drain nearly all at once, so that at percolation their
 gas is the lattice's whole pore space.
 
+The report says how far the patterns emerge depends on R_f and k0 (Fig.
+10).  Measured on 4 rows (the most crossed gap against all openings, at
+percolation): k0 = 1 spacing 9 of 19; k0 = 2 spacings 10 of 24, 13 of 26
+and 10 of 22 at R_f 0.7, 0.8, 0.9; k0 = 4 spacings 12 of 23, 13 of 24 and
+10 of 17, the -60-degree rows' gap every time, so the finding holds only at
+the largest k0.  On 6 rows it does not hold at k0 = 2 (15 of 36) or 4 (15
+of 33).  The default stays the report's 2 spacings.
+
 Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
 47 x 36 x 30 grid): about 2 minutes fixed and 6.5 movable on one thread,
 with two other runs sharing the two cores.  Neighbours are 0.2 radii apart (``--gap``), not
