@@ -60,7 +60,7 @@ def mean_of(group, name, digits):
 
 rows = []
 for voxels in sorted(args.voxels_per_radius):
-    settings = SolverSettings(max_time_steps=int(_compare.RCP_TIME_STEPS_PER_VOXEL2 * voxels ** 2))
+    settings = SolverSettings(max_time_steps=_compare.rcp_time_step_cap(voxels))
     resolved = voxels  # 1/spacing in unit radii: the largest curvature the grid holds
     for seed in args.seeds:
         out = os.path.join(args.out, f"vpr_{voxels:g}", f"seed_{seed}")

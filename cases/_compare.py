@@ -72,7 +72,6 @@ from lsmpqs.run import drain
 ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
 INLET = (0, -1)        # every case drains from x- to x+
 SKELETON_SKIP = 2      # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
-RCP_TIME_STEPS_PER_VOXEL2 = 160   # the 3D random pack's cap per curvature step: 4000 at 5 voxels per radius
 
 
 @dataclass
@@ -197,6 +196,11 @@ def read_run(path, label, k0=None, wall_seconds=None):
                    area=steps["interface_area"][...], converged=steps["converged"][...].astype(bool),
                    moved=steps["moved"][...], centres=steps["centres"][...], packing=packing, grid=grid,
                    wall_seconds=wall_seconds)
+
+
+def rcp_time_step_cap(voxels_per_radius):
+    """The 3D random pack's cap per curvature step: 160 x voxels_per_radius^2 (4000 at 5), as dt ~ dx^2."""
+    return int(160 * voxels_per_radius ** 2)
 
 
 def run_name(k0):

@@ -109,7 +109,7 @@ side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
-settings = SolverSettings(max_time_steps=args.max_time_steps or int(_compare.RCP_TIME_STEPS_PER_VOXEL2 * voxels ** 2))
+settings = SolverSettings(max_time_steps=args.max_time_steps or _compare.rcp_time_step_cap(voxels))
 spacing = 1.0 / voxels
 
 runs_by_seed, findings_by_seed = [], []

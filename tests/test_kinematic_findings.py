@@ -66,7 +66,7 @@ def rcp3d(tmp_path_factory):
     # the case's --smoke setting; on this small sample the gas's shape at percolation depends on
     # the per-step cap (at 2000 time steps, or at 4 voxels per radius, channels do not come out)
     return packing, _drain(tmp_path_factory, "rcp3d", packing, curvature_schedule(3.0, 11.0, 1.0, +1), 5,
-                           RCP3D_K0, _compare.RCP_TIME_STEPS_PER_VOXEL2 * 5 ** 2)
+                           RCP3D_K0, _compare.rcp_time_step_cap(5))
 
 
 def test_lattice_fixed_grains_drain_in_one_jump_near_throat_curvature(lattice):
