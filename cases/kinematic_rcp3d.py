@@ -12,15 +12,16 @@ C6 = 5.38, C7 = 5.58); in steps of 0.5 every run percolates at the same
 step and the gas at percolation cannot be told apart.
 
 Kept affordable on purpose: about 50 spheres and 5 nodes per radius (a
-36^3 grid): 4 to 45 minutes a run on one thread, 16 to 100 minutes for
-the four runs of a seed with two or three jobs sharing the two cores
-(0-69 % of it in steps capped above C = 1/spacing, seeds 1-5); the
-report's runs were larger and finer.  The narrowest gaps between spheres are not
-resolved at this grid (the solver warns), which shifts entry curvatures
-but treats fixed and movable grains alike.  k0 is a length: the defaults
-0.1, 0.2, 0.4 radii are 0.5, 1 and 2 grid spacings here, or 1, 2 and 4
-spacings of a 10 voxels-per-radius grid (the report's grid units are
-unknown).  ``benchmarks/kinematic_resolution.py`` drains the smoke sample
+36^3 grid): 4 to 45 minutes a run on one thread, 20 to 100 minutes for
+the five runs of a seed with two or three jobs sharing the two cores
+(0-83 % of it in steps capped above C = 1/spacing, seeds 1-5); the
+report's runs were larger and finer.  The narrowest gaps between spheres
+are not resolved at this grid (the solver warns), which shifts entry
+curvatures but treats fixed and movable grains alike.  k0 is a length:
+the defaults 0.1, 0.2, 0.4, 0.8 radii are 0.5, 1, 2 and 4 grid spacings
+here, or 1, 2, 4 and 8 spacings of a 10 voxels-per-radius grid (the
+report's grid units are unknown); 0.8 shows where the trend with k0
+turns.  ``benchmarks/kinematic_resolution.py`` drains the smoke sample
 at 5, 7 and 10 voxels per radius: what refining changes, and what it costs.
 
 On one sample some findings are decided by a step or two of one gas
@@ -28,7 +29,7 @@ path; ``--seeds 1 2 3`` drains a sample per seed and adds the ensemble:
 each finding with the seeds it holds for (reproduced if more than half),
 mean and spread of the measures, and ``ensemble.png``.
 
-    python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4] [--seeds 1 2 3]
+    python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4 0.8] [--seeds 1 2 3]
 """
 import argparse
 import os
@@ -47,7 +48,7 @@ parser.add_argument("--smoke", action="store_true", help="smaller cube, coarser 
 parser.add_argument("--side", type=float, help="cube side in sphere radii (default 7; smoke 5)")
 parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radius (default 5)")
 parser.add_argument("--solid-fraction", type=float, default=0.6)
-parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4; smoke 0.3)")
+parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4 0.8; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
@@ -107,7 +108,7 @@ def findings_of(fixed, movable):
 # The grid, the schedule and the settings, the same for every sample
 side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
-k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4])
+k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4, 0.8])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
 settings = SolverSettings(max_time_steps=args.max_time_steps or _compare.rcp_time_step_cap(voxels))
 spacing = 1.0 / voxels

@@ -148,7 +148,8 @@ def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
     # more compact is not checked: area per gas volume at percolation, k0 0.3 against 0.6, was 0.067 /
     # 0.042 before the reinitialisation-trigger fix, 0.086 / 0.084 after it (0.065 / 0.084 with BLAS on
     # one thread, before the force sums were made independent of it), 0.084 / 0.084 now; a difference
-    # in the last bits of a force decides it, and the full case does not show it either
+    # in the last bits of a force decides it, and the full case does not show it either (4-seed means
+    # 0.25, 0.25, 0.27, 0.35 for k0 = 0.1, 0.2, 0.4, 0.8 R: rising from 0.4 to 0.8 on every seed)
     _, (fixed, small, large) = rcp3d
     assert large.entry <= small.entry < fixed.entry
     assert large.percolation <= small.percolation
