@@ -45,8 +45,9 @@ pathways
 openings
     Pairs of grains that were neighbours in the original packing and that
     the grain moves have pushed at least one grid spacing further apart
-    (a gap the grid resolves), with gas at their midpoint at percolation:
-    the gaps the gas opened (the report's fracture-like openings, Fig. 9).
+    (a gap the grid resolves), with gas at their midpoint, at percolation
+    (or after any step, to follow a crack's growth): the gaps the gas
+    opened (the report's fracture-like openings, Fig. 9).
 crack plane
     For one orientation of a crystal's planes (a normal), the gap between
     two consecutive planes of centres that the most openings cross: gas
@@ -287,15 +288,16 @@ def pathways(gas, index):
     return int(count)
 
 
-def openings(run):
-    """Openings (module doc) at percolation, or the last step if the gas never spans: (n, 2) grain indices.
+def openings(run, index=None):
+    """Openings (module doc) after step ``index``: (n, 2) grain indices.
 
-    Neighbours are the pairs of the original packing whose centres lie
-    within 1.1 times its median nearest-neighbour distance: in a crystal,
-    its nearest neighbours and a defect's (next-nearest ones in hcp lie
-    1.41 times as far).
+    The default step is percolation, or the last step if the gas never
+    spans.  Neighbours are the pairs of the original packing whose centres
+    lie within 1.1 times its median nearest-neighbour distance: in a
+    crystal, its nearest neighbours and a defect's (next-nearest ones in
+    hcp lie 1.41 times as far).
     """
-    index = run.shown_index
+    index = run.shown_index if index is None else index
     start = run.packing.centres
     tree = cKDTree(start)
     nearest = np.median(tree.query(start, k=2)[0][:, 1])
@@ -330,6 +332,34 @@ def crack_plane(centres, opened, normal):
     return float(gaps[best]), int(crossing[best])
 
 
+def crack_planes(run, plane_normals, index=None):
+    """``crack_plane`` for each orientation of ``plane_normals`` ({name: normal}) after step ``index``.
+
+    Returns the openings and {name: (position, crossing)}, ordered as ``plane_normals``.
+    """
+    opened = openings(run, index)
+    return opened, {name: crack_plane(run.packing.centres, opened, normal) for name, normal in plane_normals.items()}
+
+
+def most_crossed(cracks):
+    """The orientation, position and crossing count of the gap most openings cross, of ``crack_planes``' dict."""
+    name, (position, crossing) = max(cracks.items(), key=lambda item: item[1][1])
+    return name, position, crossing
+
+
+def crack_growth(run, plane_normals):
+    """Step by step: (C, openings, orientation, position, crossing) of the most crossed gap (``crack_plane``).
+
+    Shows whether the openings line up as the gas advances and what
+    breakthrough does to them; ``fracture_finding`` judges percolation alone.
+    """
+    rows = []
+    for index, curvature in enumerate(run.curvature):
+        opened, cracks = crack_planes(run, plane_normals, index)
+        rows.append((float(curvature), len(opened)) + most_crossed(cracks))
+    return rows
+
+
 def fracture_finding(movable, plane_normals):
     """The report's finding for an ordered packing (Fig. 9): fracture-like openings along its ordering.
 
@@ -337,9 +367,8 @@ def fracture_finding(movable, plane_normals):
     openings at percolation cross one crack plane, for one of the crystal's
     plane orientations ``plane_normals`` ({name: normal}).
     """
-    opened = openings(movable)
-    cracks = {name: crack_plane(movable.packing.centres, opened, normal) for name, normal in plane_normals.items()}
-    name, (position, crossing) = max(cracks.items(), key=lambda item: item[1][1])
+    opened, cracks = crack_planes(movable, plane_normals)
+    name, position, crossing = most_crossed(cracks)
     where = "" if position is None else f", {name} at {position:.3f},"
     return Finding(
         f"k0 = {movable.k0:g}: fracture-like openings along the crystal's ordering (most openings at percolation "
@@ -531,6 +560,22 @@ def plot_ensemble(runs_by_sample, samples, path, title):
         ax.set_title(name, fontsize=9)
     axes[0, 0].legend(title="seed", fontsize=7, title_fontsize=7)
     fig.suptitle(title, fontsize=9)
+    plot.save(fig, path)
+
+
+def plot_crack_growth(run, growth, path, title):
+    """Openings and those across the most crossed gap against C (``crack_growth``), percolation marked."""
+    fig, axes = plot.figure(1, width=4.5, height=3.2)
+    curvature, total, crossing = (np.array([row[i] for row in growth], dtype=float) for i in (0, 1, 4))
+    axes[0].plot(curvature, total, marker="o", markersize=3, label="openings")
+    axes[0].plot(curvature, crossing, marker="o", markersize=3, label="across the most crossed gap")
+    axes[0].plot(curvature, total / 2, color="grey", linestyle=":", linewidth=1, label="half the openings")
+    if run.percolation is not None:
+        axes[0].axvline(run.percolation, color="black", linewidth=0.8, linestyle="--", label="percolation")
+    axes[0].set_xlabel("curvature $C$ (1/radius)")
+    axes[0].set_ylabel("pairs of neighbours")
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(title, fontsize=9)
     plot.save(fig, path)
 
 

@@ -30,6 +30,13 @@ and 10 of 22 at R_f 0.7, 0.8, 0.9; k0 = 4 spacings 12 of 23, 13 of 24 and
 the largest k0.  On 6 rows it does not hold at k0 = 2 (15 of 36) or 4 (15
 of 33).  The default stays the report's 2 spacings.
 
+Step by step (printed, and ``openings.png``), the openings do start as a
+crack: at k0 = 2 spacings, from C 4.25 to 4.65, more than half of them
+(7 of 11, then 8-9 of 14-17) cross the -60-degree rows' gap at 2.54 in
+every run (4 rows at R_f 0.7, 0.8 and 0.9; 6 rows).  Breakthrough then
+opens about as many pairs again elsewhere, and the crack stops short of
+the whole gap (13 of the 22 neighbour pairs across it at R_f 0.8).
+
 Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
 47 x 36 x 30 grid): about 2 minutes fixed and 6.5 movable on one thread,
 with two other runs sharing the two cores.  Neighbours are 0.2 radii apart (``--gap``), not
@@ -99,7 +106,18 @@ if moved.any():
 findings = _compare.common_findings(fixed, movable) + [_compare.fracture_finding(movable, HCP_PLANE_NORMALS)]
 _compare.print_findings(findings)
 
+# How the openings grew: step by step, the gap most of them cross (a crack) and what breakthrough did to it
+growth = _compare.crack_growth(movable, HCP_PLANE_NORMALS)
+print("\nopenings step by step (movable grains): C, openings, the most crossed gap and how many cross it")
+for curvature, total, name, position, crossing in growth:
+    gap = "" if position is None else f"{name} at {position:.3f}"
+    mark = "  (percolation)" if curvature == movable.percolation else ""
+    print(f"  C {curvature:5.2f}  {total:3d} openings  {crossing:3d} across {gap}{mark}")
+_compare.plot_crack_growth(movable, growth, os.path.join(args.out, "openings.png"),
+                           f"hcp, k0 = {args.k0_spacings:g} grid spacings, R_f = {args.rigid_fraction:g}")
+
 # Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation
 _compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "hcp with one defect, R_f = 0.8")
 _compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"), section_axis=2)
-print(f"run files and figures in {args.out}/ (curves.png, configurations.png: mid-plane of the middle layer)")
+print(f"run files and figures in {args.out}/ (curves.png, openings.png, configurations.png: mid-plane of the "
+      "middle layer)")

@@ -215,6 +215,17 @@ def test_hcp_movable_grains_open_fracture_like_gaps_along_the_crystal_planes(hcp
     assert finding.holds, finding.measured
 
 
+def test_crack_growth_has_a_row_per_step_and_at_percolation_what_the_finding_judged(hcp):
+    _, (_, movable) = hcp
+    growth = _compare.crack_growth(movable, HCP_PLANE_NORMALS)
+    assert [row[0] for row in growth] == movable.curvature.tolist()
+    curvature, total, name, position, crossing = growth[movable.percolation_index]
+    measured = _compare.fracture_finding(movable, HCP_PLANE_NORMALS).measured
+    assert total == len(_compare.openings(movable)) and f"{total} openings at percolation" in measured
+    assert f"{name} at {position:.3f}, is crossed by {crossing};" in measured
+    assert all(0 <= row[4] <= row[1] for row in growth)
+
+
 def test_crack_plane_finds_the_gap_a_crack_opens_and_not_a_diffuse_loosening():
     # a cubic block of centres 2 apart; a crack between the planes x = 2 and x = 4 opens the 9 bonds across it
     centres = np.array([(x, y, z) for x in (0, 2, 4, 6) for y in (0, 2, 4) for z in (0, 2, 4)], dtype=float)
