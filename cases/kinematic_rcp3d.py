@@ -12,9 +12,9 @@ C6 = 5.38, C7 = 5.58); in steps of 0.5 every run percolates at the same
 step and the gas at percolation cannot be told apart.
 
 Kept affordable on purpose: about 50 spheres and 5 nodes per radius (a
-36^3 grid): 4 to 45 minutes a run on one thread, 20 to 100 minutes for
-the five runs of a seed with two or three jobs sharing the two cores
-(0-83 % of it in steps capped above C = 1/spacing, seeds 1-5); the
+36^3 grid): 3.5 to 25 minutes a run on one thread, 20 to 48 minutes for
+the five runs of a seed, with two jobs sharing the two cores (0-79 % of
+a run in steps capped above C = 1/spacing; seeds 1, 2, 3, 5); the
 report's runs were larger and finer.  The narrowest gaps between spheres
 are not resolved at this grid (the solver warns), which shifts entry
 curvatures but treats fixed and movable grains alike.  k0 is a length:
