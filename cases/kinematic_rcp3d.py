@@ -142,6 +142,6 @@ for seed in args.seeds:
 
 if len(args.seeds) == 1:
     print("one sample: its gas path decides the wetter end and the trend with k0 by a step or two; "
-          "--seeds 1 2 3 4 5 drains an ensemble (16 to 100 minutes a seed on one thread)")
+          "--seeds 1 2 3 4 5 drains an ensemble (20 to 50 minutes a seed on one thread)")
 else:
     _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
