@@ -33,9 +33,10 @@ of 33).  The default stays the report's 2 spacings.
 Step by step (printed, and ``openings.png``), the openings do start as a
 crack: at k0 = 2 spacings, from C 4.25 to 4.65, more than half of them
 (7 of 11, then 8-9 of 14-17) cross the -60-degree rows' gap at 2.54 in
-every run (4 rows at R_f 0.7, 0.8 and 0.9; 6 rows).  Breakthrough then
-opens about as many pairs again elsewhere, and the crack stops short of
-the whole gap (13 of the 22 neighbour pairs across it at R_f 0.8).
+every run (4 rows at R_f 0.7, 0.8 and 0.9; 6 rows).  As the gas breaks
+through, most new openings come elsewhere (on 4 rows at R_f 0.8, from 9
+of 17 to 13 of 26 at percolation), and the crack stops short of the whole
+gap (13 of the 22 neighbour pairs across it).
 
 Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
 47 x 36 x 30 grid): about 2 minutes fixed and 6.5 movable on one thread,
