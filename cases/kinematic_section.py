@@ -22,7 +22,8 @@ side 14, the default of earlier versions, needs 21.8.  The three sections
 at side 10 that fixed grains cross below the schedule's end, ``--seeds 4 6
 7``, make a small ensemble: each finding with the seeds it holds for
 (reproduced if more than half), mean and spread of the measures, and
-``ensemble.png``.
+``ensemble.png``; at side 14 the two such sections are ``--side 14
+--seeds 3 6``.
 
 k0 is a length (largest grain step per curvature step); the default 0.1 is
 1.2 grid spacings at the default 12 voxels per unit radius (the report's

@@ -170,11 +170,13 @@ SECTION_NOT_GRADUAL = (
     "jump, and the movable grains' own breakthrough is as large: largest drop 0.175 against 0.131 here; in the "
     "full case (12 voxels per radius, steps of 0.2) 0.126 against 0.132 for k0 = 0.1, but 0.172 for k0 = 0.2; "
     "over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for each k0 "
-    "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2)")
+    "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2), and with the side-14 sections of seeds 3 and 6 "
+    "(--side 14 --seeds 3 6) in 4 of 5")
 SECTION_NOT_WETTER = (
     "with the space a grain vacates filled by the fluid that touched it (PQSSolver.move_grains), movable grains "
     "do not end wetter on this section: final Sw 0.181 against 0.203 here; in the full case 0.187 and 0.210 "
-    "(k0 = 0.1, 0.2) against 0.244, and over the sections of seeds 4, 6 and 7 in 1 of 3 for each k0 (seed 6)")
+    "(k0 = 0.1, 0.2) against 0.244, and over the sections of seeds 4, 6 and 7 in 1 of 3 for each k0 (seed 6); "
+    "with the side-14 sections of seeds 3 and 6 in 2 of 5 (side 14 seed 6 too)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
