@@ -29,7 +29,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "cases"))
 import _compare  # noqa: E402
-from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs import SolverSettings, curvature_schedule, plot  # noqa: E402
 from lsmpqs.packing import random_close_packing  # noqa: E402
 
 SIDE, SOLID_FRACTION, K0, RIGID_FRACTION = 5.0, 0.6, 0.3, 0.8
@@ -105,11 +105,7 @@ for voxels in resolutions:
           f"{sum(r['unconverged'] for r in group):>6} {wall:>7.0f} {wall / baseline:>6.1f}  {held}")
 
 # Figure: the wetter-end margin per seed against resolution, and the cost
-import matplotlib  # noqa: E402
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-fig, (margin, cost) = plt.subplots(1, 2, figsize=(10, 4))
+fig, (margin, cost) = plot.figure(2, width=5.0, height=4.0)
 for seed in args.seeds:
     group = [r for r in rows if r["seed"] == seed]
     x = [r["voxels_per_radius"] for r in group]
@@ -129,7 +125,6 @@ cost.legend(fontsize=8)
 for axes in (margin, cost):
     axes.set_xticks(resolutions, [f"{v:g}" for v in resolutions])
     axes.minorticks_off()
-fig.tight_layout()
 png_path = os.path.join(args.results, "kinematic_resolution.png")
-fig.savefig(png_path, dpi=110)
+plot.save(fig, png_path)
 print(f"\n{csv_path}\n{png_path}")
