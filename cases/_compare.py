@@ -68,6 +68,7 @@ from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.grid import Grid
 from lsmpqs.kinematic import KinematicRule
 from lsmpqs.packing import Packing
+from lsmpqs.pqs import VACATED_SPACE
 from lsmpqs.run import drain
 
 ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
@@ -204,8 +205,11 @@ def rcp_time_step_cap(voxels_per_radius):
     return int(160 * voxels_per_radius ** 2)
 
 
-def run_name(k0):
-    return "fixed" if k0 is None else f"k0_{k0:g}"
+def run_name(k0, vacated_space="touching"):
+    """``fixed``, ``k0_<k0>``, or ``k0_<k0>_water`` (fixed runs serve both vacated-space rules)."""
+    if k0 is None:
+        return "fixed"
+    return f"k0_{k0:g}" if vacated_space == "touching" else f"k0_{k0:g}_{vacated_space}"
 
 
 def _complete(path, schedule):
@@ -222,10 +226,10 @@ def _complete(path, schedule):
 
 
 def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigid_fraction=0.8, settings=None,
-                            pinned=(), progress=True, initial_gas=None, reuse=False):
+                            pinned=(), progress=True, initial_gas=None, reuse=False, vacated_space="touching"):
     """Drain ``packing`` with fixed grains, then with the kinematic rule for each k0; the Runs.
 
-    Run files go to ``out/fixed.h5`` and ``out/k0_<k0>.h5``, with phi stored
+    Run files go to ``out/fixed.h5`` and ``out/<run_name>.h5``, with phi stored
     after every step (the figures and the branch counts read them).  With
     ``reuse``, a run file that already holds the whole schedule is read
     back instead of run again (the caller vouches that it was made with the
@@ -237,9 +241,9 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
         if k0 is None:
             grains, label = FixedGrains(), "fixed grains"
         else:
-            grains = KinematicGrains(rule=KinematicRule(k0, rigid_fraction, tuple(pinned)))
-            label = f"movable, k0 = {k0:g}"
-        path = os.path.join(out, run_name(k0) + ".h5")
+            grains = KinematicGrains(rule=KinematicRule(k0, rigid_fraction, tuple(pinned), vacated_space))
+            label = f"movable, k0 = {k0:g}" + ("" if vacated_space == "touching" else f", vacated: {vacated_space}")
+        path = os.path.join(out, run_name(k0, vacated_space) + ".h5")
         if progress:
             print(f"--- {label}: {path}", flush=True)
         if reuse and _complete(path, schedule):
@@ -463,6 +467,13 @@ def add_seeds_argument(parser, default):
     parser.add_argument("--seed", "--seeds", dest="seeds", type=int, nargs="+", default=[default],
                         help=f"packing seed (default {default}); several drain one sample each, in --out/seed_<N>, "
                              "and add the ensemble")
+
+
+def add_vacated_space_argument(parser):
+    """``--vacated-space touching|water``: what fills the space a moved grain leaves (PQSSolver.move_grains)."""
+    parser.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
+                        help="space a grain leaves fills with the fluid that touched it there (default) or with "
+                             "water; water runs go to k0_<k0>_water.h5 beside the same fixed run")
 
 
 def sample_folder(out, seeds, seed):

@@ -20,7 +20,7 @@ from .io import RunFile, RunFileError
 from .packing import Packing, PackingError, read_text
 from .grains import FixedGrains, KinematicGrains
 from .kinematic import KinematicRule
-from .pqs import parse_schedule
+from .pqs import VACATED_SPACE, parse_schedule
 from .run import drain, imbibe, resume
 from .settings import SolverSettings
 
@@ -56,6 +56,9 @@ def _parser():
     drain_cmd.add_argument("--k0", type=float, help="kinematic: largest grain step (packing length unit)")
     drain_cmd.add_argument("--rigid-fraction", type=float, default=0.8,
                            help="kinematic: centres stay at least RF (r_i + r_j) apart (default 0.8)")
+    drain_cmd.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
+                           help="kinematic: space a grain leaves fills with the fluid that touched it there "
+                                "(default) or with water (README, the kinematic cases)")
     drain_cmd.add_argument("--gamma", type=float, default=1.0,
                            help="interfacial tension for the stored forces (default 1: forces in units of gamma)")
     drain_cmd.add_argument("--resume", action="store_true", help="continue --out from its last complete step")
@@ -94,10 +97,13 @@ def _grain_model(args):
     if args.grains == "fixed":
         if args.k0 is not None:
             raise ValueError("--k0 only applies with --grains kinematic")
+        if args.vacated_space != "touching":
+            raise ValueError("--vacated-space only applies with --grains kinematic")
         return FixedGrains(gamma=args.gamma)
     if args.k0 is None:
         raise ValueError("--grains kinematic needs --k0 LENGTH (the largest grain step, in the packing's unit)")
-    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, args.rigid_fraction))
+    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, args.rigid_fraction,
+                                                                 vacated_space=args.vacated_space))
 
 
 def _check_resumable(args):

@@ -117,7 +117,7 @@ class KinematicGrains(FixedGrains):
         motion_seconds = time.perf_counter() - tick
         if moved.any():
             tick = time.perf_counter()
-            solver.move_grains(centres)
+            solver.move_grains(centres, self.rule.vacated_space)
             motion_seconds += time.perf_counter() - tick
             record = combine(record, solver.equilibrate(curvature))
             tick = time.perf_counter()
@@ -129,7 +129,7 @@ class KinematicGrains(FixedGrains):
     def to_json(self):
         return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle": self.contact_angle,
                            "k0": self.rule.k0, "rigid_fraction": self.rule.rigid_fraction,
-                           "pinned": list(self.rule.pinned)})
+                           "pinned": list(self.rule.pinned), "vacated_space": self.rule.vacated_space})
 
 
 def from_json(text):
@@ -139,7 +139,9 @@ def from_json(text):
     if name == "fixed":
         return FixedGrains(**spec)
     if name == "kinematic":
-        rule = KinematicRule(spec.pop("k0"), spec.pop("rigid_fraction"), tuple(spec.pop("pinned")))
+        # run files written before vacated_space was a choice used "touching"
+        rule = KinematicRule(spec.pop("k0"), spec.pop("rigid_fraction"), tuple(spec.pop("pinned")),
+                             spec.pop("vacated_space", "touching"))
         return KinematicGrains(rule=rule, **spec)
     raise ValueError(f"run file grain model '{name}' cannot be continued by lsmpqs alone")
 

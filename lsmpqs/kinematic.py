@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .pqs import VACATED_SPACE
+
 
 @dataclass(frozen=True)
 class KinematicRule:
@@ -33,11 +35,15 @@ class KinematicRule:
         R_f: centres stay at least R_f (r_i + r_j) apart (0.8 in most of the report).
     pinned : tuple of int
         Indices of grains that never move (e.g. a boundary row).
+    vacated_space : {"touching", "water"}
+        What fills the space a grain leaves (``PQSSolver.move_grains``): the
+        fluid that touched the grain there, or water.
     """
 
     k0: float
     rigid_fraction: float = 0.8
     pinned: tuple = ()
+    vacated_space: str = "touching"
 
     def __post_init__(self):
         if not (np.isfinite(self.k0) and self.k0 > 0):
@@ -45,6 +51,8 @@ class KinematicRule:
         if not 0 < self.rigid_fraction <= 1:
             raise ValueError(f"the rigid fraction R_f must lie in (0, 1], got {self.rigid_fraction}")
         object.__setattr__(self, "pinned", tuple(int(i) for i in self.pinned))
+        if self.vacated_space not in VACATED_SPACE:
+            raise ValueError(f"vacated_space must be one of {VACATED_SPACE}, got {self.vacated_space!r}")
 
     def steps(self, gas_fraction, gas_direction):
         """The proposed displacement of every grain, (N, d); zero for pinned grains."""

@@ -47,6 +47,7 @@ BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (t
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
 REINIT_NUDGE = 0.02   # node spacings: interface shift that reinitialisation itself causes next to grains
 MEAN_FRACTION = 0.1   # ...accepted as rest when the mean motion is 10x below the speed tolerance
+VACATED_SPACE = ("touching", "water")  # how move_grains fills space a grain vacated
 TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
 
 
@@ -228,19 +229,33 @@ class PQSSolver:
         shape[axis] = -1
         return np.broadcast_to(distance.reshape(shape), self.layout.padded_shape).copy()
 
-    def move_grains(self, centres):
+    def move_grains(self, centres, vacated_space="touching"):
         """Put the grains at new ``centres`` and re-mask the interface on the new pore space.
 
-        psi is rebuilt; gas cannot sit inside a grain (phi >= psi).  Space a
-        grain vacated fills with the fluid that touched the grain's surface
-        there: each vacated node takes phi from the nearest node of the old
-        pore space.  So gas follows a grain it pushes, and water is not
-        left behind it, enclosed by that gas and trapped at the next check,
-        as it would be if vacated space kept the positive phi of the grain's
-        inside.  Locked gas under a grain's new position is released, and
-        the next drainage step starts from a fresh morphological jump, since
-        pores may have opened at the current curvature.
+        psi is rebuilt; gas cannot sit inside a grain (phi >= psi).  Locked
+        gas under a grain's new position is released, and the next drainage
+        step starts from a fresh morphological jump, since pores may have
+        opened at the current curvature.  Space a grain vacated is filled
+        according to ``vacated_space`` (``VACATED_SPACE``):
+
+        ``"touching"`` (default)
+            with the fluid that touched the grain's surface there: each
+            vacated node takes phi from the nearest node of the old pore
+            space.  Gas follows a grain it pushes; water the grain pushes
+            into is lost (it leaves by the outlet, connected or not).
+        ``"water"``
+            with water: vacated nodes keep the positive phi of the grain's
+            old inside, which is what re-masking phi = max(phi, psi) alone
+            gives.  Where gas touched the grain, the crescent left between
+            gas and grain is water that was not there before; gas enclosing
+            it traps it at the next check.  A move then adds water (up to
+            its vacated volume) instead of removing it.
+
+        Neither conserves water; the two bracket where the water a grain
+        displaces goes (README, the kinematic cases).
         """
+        if vacated_space not in VACATED_SPACE:
+            raise ValueError(f"vacated_space must be one of {VACATED_SPACE}, got {vacated_space!r}")
         old_pore = self.psi < 0
         self.packing = self.packing.moved(centres)
         self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
@@ -248,7 +263,7 @@ class PQSSolver:
         self.gas_lock[self.psi > 0] = np.inf
         phi = self.phi
         vacated = ~old_pore & (self.psi < 0)
-        if vacated.any():
+        if vacated_space == "touching" and vacated.any():
             nearest_pore = ndimage.distance_transform_edt(~old_pore, return_distances=False, return_indices=True)
             phi[vacated] = phi[tuple(axis[vacated] for axis in nearest_pore)]
         self._install(np.maximum(phi, self.psi))
@@ -259,6 +274,11 @@ class PQSSolver:
         """Volume where level_set < 0, with sub-voxel fractions and trapezoid face weights."""
         fraction = np.clip(0.5 - level_set / self.grid.spacing, 0.0, 1.0)
         return float(np.sum(fraction * self._weights)) * self.grid.voxel_volume
+
+    @property
+    def pore_volume(self):
+        """Pore volume (area in 2D) the saturation is measured against: sub-voxel fractions, face weights."""
+        return self._pore_volume
 
     def water_saturation(self):
         """Water volume over pore volume."""

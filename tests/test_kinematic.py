@@ -52,3 +52,8 @@ def test_pinned_grains_and_box_stay():
 def test_bad_parameters_are_refused(k0, rigid):
     with pytest.raises(ValueError, match="k0|rigid fraction"):
         KinematicRule(k0=k0, rigid_fraction=rigid)
+
+
+def test_unknown_vacated_space_rule_is_refused():
+    with pytest.raises(ValueError, match="vacated_space must be one of"):
+        KinematicRule(k0=0.1, vacated_space="gas")

@@ -8,6 +8,7 @@ trapping lock (an orphan), and 0 <= Sw <= 1.  The lattice is the report's
 grains are pushed well across where the interface was.
 """
 import numpy as np
+import pytest
 
 from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.grains import KinematicGrains
@@ -52,3 +53,21 @@ def test_space_a_grain_vacates_fills_with_the_fluid_that_touched_it():
         assert vacated.sum() > 50, "the move vacates too little to check"
         assert_sound(solver)
         assert ((solver.phi[vacated] < 0) if phase == "gas" else (solver.phi[vacated] > 0)).all(), phase
+
+
+def test_vacated_space_water_adds_the_crescent_a_grain_leaves_in_gas_as_water():
+    # The same disk in gas, moved 0.4 R: with vacated_space "water" the move adds the crescent of the
+    # old disk outside the new one as water, pi - lens(0.4) = 0.7946 R^2 (two unit circles d apart
+    # overlap in 2 acos(d/2) - (d/2) sqrt(4 - d^2)).  1 %: the sub-voxel volume of its curved edges at
+    # 10 voxels per radius (measured 0.08 %).
+    packing = Packing([[2.0, 2.0]], [1.0], [[0.0, 0.0], [5.0, 4.0]])
+    d = 0.4
+    crescent = np.pi - (2.0 * np.arccos(d / 2.0) - d / 2.0 * np.sqrt(4.0 - d * d))
+    solver = PQSSolver(packing, 10, initial_gas=-np.ones((51, 41)))
+    before = solver.water_saturation() * solver.pore_volume
+    solver.move_grains([[2.0 + d, 2.0]], "water")
+    assert_sound(solver)
+    added = solver.water_saturation() * solver.pore_volume - before
+    assert abs(added - crescent) <= 0.01 * crescent, (added, crescent)
+    with pytest.raises(ValueError, match="vacated_space"):
+        solver.move_grains([[2.0, 2.0]], "gas")

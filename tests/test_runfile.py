@@ -60,7 +60,9 @@ def test_same_input_same_output_bit_for_bit(tmp_path):
 
 
 @pytest.mark.parametrize("grains, extra", [(FixedGrains(), []),
-                                           (KinematicGrains(rule=KinematicRule(0.05)), KINEMATIC)])
+                                           (KinematicGrains(rule=KinematicRule(0.05)), KINEMATIC),
+                                           (KinematicGrains(rule=KinematicRule(0.05, vacated_space="water")),
+                                            KINEMATIC + ["--vacated-space", "water"])])
 def test_resume_continues_a_stopped_run_exactly(tmp_path, grains, extra):
     schedule = curvature_schedule(4.4, 5.2, 0.2, +1)
     whole = _contents(_drain_cli(tmp_path, "whole.h5", *extra))
