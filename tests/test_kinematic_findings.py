@@ -6,7 +6,8 @@ one behaviour the report describes:
 
 * movable grains start to drain at a lower C than fixed grains;
 * the movable C-Sw curve is more gradual (smaller largest single-step drop);
-* movable grains end at a higher irreducible water saturation;
+* movable grains end at a higher irreducible water saturation (on the 2D
+  section only when the space a grain vacates fills with water);
 * triangular lattice: fixed grains drain in one jump near the throat
   curvature 1/h, movable grains open a pathway from the offset disk M;
 * larger k0 makes the effect stronger: drainage starts and percolates at
@@ -42,12 +43,13 @@ LATTICE_DEFECT = 1              # disk M: row 3 // 2 of column 0
 RCP3D_K0 = (0.3, 0.6)           # 1.5 and 3 grid spacings; the findings are checked on the first, the trend on both
 
 
-def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_steps):
+def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_steps, vacated_space="touching"):
     out = str(tmp_path_factory.mktemp(name))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")   # unresolved narrow gaps and capped steps: measured, not asserted
         runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, 0.8, progress=False,
-                                                settings=SolverSettings(max_time_steps=max_time_steps))
+                                                settings=SolverSettings(max_time_steps=max_time_steps),
+                                                vacated_space=vacated_space)
     _compare.add_shape_measures(runs)
     _compare.print_table(runs, name)
     return runs
@@ -155,14 +157,24 @@ def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
     assert large.percolation <= small.percolation
 
 
-@pytest.fixture(scope="module")
-def section(tmp_path_factory):
+def _drain_section(tmp_path_factory, vacated_space):
     # the case's --smoke setting: seed 7's section is one whose fixed grains percolate (kinematic_section.py)
     spheres = random_close_packing(10.0, 3, solid_fraction=0.62, seed=7)
     packing, _ = remove_near(cross_section(_compare.reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
                              [0.0, 5.0], 3)
-    return packing, _drain(tmp_path_factory, "section", packing, curvature_schedule(2.48, 12.08, 0.4, +1),
-                           _compare.voxels_for(packing, 8), (0.1,), 10000)
+    return packing, _drain(tmp_path_factory, f"section_{vacated_space}", packing,
+                           curvature_schedule(2.48, 12.08, 0.4, +1), _compare.voxels_for(packing, 8), (0.1,), 10000,
+                           vacated_space)
+
+
+@pytest.fixture(scope="module")
+def section(tmp_path_factory):
+    return _drain_section(tmp_path_factory, "touching")
+
+
+@pytest.fixture(scope="module")
+def section_water(tmp_path_factory):
+    return _drain_section(tmp_path_factory, "water")
 
 
 SECTION_NOT_GRADUAL = (
@@ -176,7 +188,8 @@ SECTION_NOT_WETTER = (
     "with the space a grain vacates filled by the fluid that touched it (PQSSolver.move_grains), movable grains "
     "do not end wetter on this section: final Sw 0.181 against 0.203 here; in the full case 0.187 and 0.210 "
     "(k0 = 0.1, 0.2) against 0.244, and over the sections of seeds 4, 6 and 7 in 1 of 3 for each k0 (seed 6); "
-    "with the side-14 sections of seeds 3 and 6 in 2 of 5 (side 14 seed 6 too)")
+    "with the side-14 sections of seeds 3 and 6 in 2 of 5 (side 14 seed 6 too); with vacated_space 'water' "
+    "they do (the test below)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -195,6 +208,15 @@ def test_section_movable_curve_is_more_gradual(section):
 def test_section_movable_grains_hold_more_water_at_the_end(section):
     _, (fixed, movable) = section
     assert movable.final_saturation > fixed.final_saturation
+
+
+def test_section_movable_grains_end_wetter_when_vacated_space_fills_with_water(section_water):
+    # The crescent a grain leaves behind in gas, kept as water (vacated_space "water"), is water the gas
+    # around it traps: on the same section movable grains then end wetter, final Sw 0.215 against 0.203
+    # (0.181 with "touching", the xfail above), and they still start to drain earlier.
+    _, (fixed, movable) = section_water
+    assert movable.final_saturation > fixed.final_saturation
+    assert _compare.common_findings(fixed, movable)[0].holds
 
 
 @pytest.fixture(scope="module")
