@@ -235,24 +235,24 @@ class PQSSolver:
         psi is rebuilt; gas cannot sit inside a grain (phi >= psi).  Locked
         gas under a grain's new position is released, and the next drainage
         step starts from a fresh morphological jump, since pores may have
-        opened at the current curvature.  Space a grain vacated is filled
-        according to ``vacated_space`` (``VACATED_SPACE``):
+        opened at the current curvature.  Water in the space a grain moves
+        into is removed, as if it left by the outlet, connected or not.
+        Space a grain vacated is filled according to ``vacated_space``
+        (``VACATED_SPACE``):
 
         ``"touching"`` (default)
             with the fluid that touched the grain's surface there: each
             vacated node takes phi from the nearest node of the old pore
-            space.  Gas follows a grain it pushes; water the grain pushes
-            into is lost (it leaves by the outlet, connected or not).
+            space.  Gas follows a grain it pushes.
         ``"water"``
             with water: vacated nodes keep the positive phi of the grain's
             old inside, which is what re-masking phi = max(phi, psi) alone
             gives.  Where gas touched the grain, the crescent left between
-            gas and grain is water that was not there before; gas enclosing
-            it traps it at the next check.  A move then adds water (up to
-            its vacated volume) instead of removing it.
+            gas and grain is water that was not there before, and gas
+            enclosing it traps it at the next check.
 
-        Neither conserves water; the two bracket where the water a grain
-        displaces goes (README, the kinematic cases).
+        Neither conserves water (README, the kinematic cases: the choice
+        decides the wetter end in 2D, not in 3D).
         """
         if vacated_space not in VACATED_SPACE:
             raise ValueError(f"vacated_space must be one of {VACATED_SPACE}, got {vacated_space!r}")
