@@ -256,16 +256,17 @@ class PQSSolver:
         """
         if vacated_space not in VACATED_SPACE:
             raise ValueError(f"vacated_space must be one of {VACATED_SPACE}, got {vacated_space!r}")
-        old_pore = self.psi < 0
+        old_solid = self.psi >= 0
         self.packing = self.packing.moved(centres)
         self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
         self._pore_volume = self._volume(self.psi)
         self.gas_lock[self.psi > 0] = np.inf
         phi = self.phi
-        vacated = ~old_pore & (self.psi < 0)
-        if vacated_space == "touching" and vacated.any():
-            nearest_pore = ndimage.distance_transform_edt(~old_pore, return_distances=False, return_indices=True)
-            phi[vacated] = phi[tuple(axis[vacated] for axis in nearest_pore)]
+        if vacated_space == "touching":
+            vacated = old_solid & (self.psi < 0)
+            if vacated.any():
+                nearest_pore = ndimage.distance_transform_edt(old_solid, return_distances=False, return_indices=True)
+                phi[vacated] = phi[tuple(axis[vacated] for axis in nearest_pore)]
         self._install(np.maximum(phi, self.psi))
         self.last_curvature = -np.inf
 
