@@ -9,6 +9,7 @@ Examples
     python -m lsmpqs drain pack.txt ... --out run.h5 --resume   # continue after a stop
     python -m lsmpqs drain pack.txt ... --grains kinematic --k0 0.2 --rigid-fraction 0.8
     python -m lsmpqs imbibe run.h5 --curvature 8:0.5:-0.25      # writes run-imbibition.h5
+    python -m lsmpqs paraview run.h5 --out run-paraview           # gas.pvd, grains.pvd for ParaView
 """
 import argparse
 import os
@@ -74,6 +75,10 @@ def _parser():
     imbibe_cmd.add_argument("--out", help="run file to write (default RUN-imbibition.h5)")
     imbibe_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
     imbibe_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
+
+    paraview_cmd = commands.add_parser("paraview", help="ParaView files (.vti, .vtu, .pvd) of a run file")
+    paraview_cmd.add_argument("run", help="run file to export")
+    paraview_cmd.add_argument("--out", help="folder to write (default RUN-paraview)")
     return parser
 
 
@@ -126,6 +131,23 @@ def _imbibe(args):
                   field_stride=args.field_stride)
 
 
+def _paraview(args):
+    try:
+        from .paraview import export
+    except ImportError as error:
+        print(f"error: the ParaView export needs VTK (python3-vtk9, or pip install vtk): {error}", file=sys.stderr)
+        return 2
+    out = args.out or os.path.splitext(args.run)[0] + "-paraview"
+    try:
+        written = export(args.run, out)
+    except (RunFileError, OSError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    print(f"{len(written['steps'])} steps written to {out}: open {os.path.basename(written['gas'])} and "
+          f"{os.path.basename(written['grains'])} in ParaView")
+    return 0
+
+
 def _join_negative_values(argv):
     """Let '--box -1,0,1,1' mean '--box=-1,0,1,1' (argparse takes '-1,...' for an option)."""
     joined, pending = [], None
@@ -142,6 +164,8 @@ def _join_negative_values(argv):
 
 def main(argv=None):
     args = _parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
+    if args.command == "paraview":
+        return _paraview(args)
     try:
         _, records = _drain(args) if args.command == "drain" else _imbibe(args)
     except (PackingError, RunFileError, ValueError, OSError) as error:
