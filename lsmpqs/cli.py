@@ -148,6 +148,29 @@ def _paraview(args):
     return 0
 
 
+def _run_file_out(args):
+    """The run file the command writes."""
+    if args.command == "drain" or args.out:
+        return args.out
+    return os.path.splitext(args.run)[0] + "-imbibition.h5"
+
+
+def _stopped(args):
+    """What a stop by Ctrl-C left in the run file, read back from it."""
+    out = _run_file_out(args)
+    if not out or not os.path.exists(out):
+        return "stopped before the run file was created"
+    try:
+        with RunFile.open(out, "r") as run_file:
+            done, total = run_file.completed_steps, len(run_file.schedule)
+    except RunFileError as error:
+        return f"stopped; the run file cannot be read: {error}"
+    if done == total:
+        return f"stopped: {out} holds all {total} steps"
+    again = "continue with --resume" if args.command == "drain" else "start it again with --overwrite"
+    return (f"stopped: {out} holds {done} of {total} steps (the step in progress is not in it); {again}")
+
+
 def _join_negative_values(argv):
     """Let '--box -1,0,1,1' mean '--box=-1,0,1,1' (argparse takes '-1,...' for an option)."""
     joined, pending = [], None
@@ -172,7 +195,7 @@ def main(argv=None):
         print(f"error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("stopped: every completed step is in the run file; continue with --resume", file=sys.stderr)
+        print(_stopped(args), file=sys.stderr)
         return 130
     if records and not all(r.converged for r in records):
         print("warning: some steps did not come to rest (see NOT CONVERGED above)", file=sys.stderr)
