@@ -33,11 +33,9 @@ connectivity rules (``lsmpqs.connectivity``): water with no path to the
 outlet is "trapped water" and gas with no path to the gas source is
 "cut-off gas".
 """
-import json
 import os
 import xml.etree.ElementTree as ElementTree
 
-import h5py
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
 from vtkmodules.vtkCommonCore import vtkPoints, vtkStringArray
@@ -49,7 +47,6 @@ from .geometry import mask_level_set
 from .grid import Grid
 from .io import RunFile
 from .pqs import BUFFER
-from .settings import SolverSettings
 
 PHASES = ("grain", "water", "trapped water", "gas", "cut-off gas")
 GRAIN, WATER, TRAPPED_WATER, GAS, CUT_OFF_GAS = range(len(PHASES))
@@ -77,16 +74,16 @@ def export(run, out_dir, time_scale=1.0):
         has no completed step.
     """
     os.makedirs(out_dir, exist_ok=True)
-    with RunFile.open(run, "r") as run_file, h5py.File(run, "r") as h5:
-        reader = _RunReader(run_file, h5)
-        steps = reader.stored_steps()
+    with RunFile.open(run, "r") as run_file:
+        reader = _RunReader(run_file)
+        steps = run_file.snapshot_steps()
         gas_files, grain_files, times = [], [], []
         for step in steps:
             scalars = reader.step_scalars(step)
             times.append(scalars["curvature"] * time_scale)
             scalars["TimeValue"] = times[-1]
             packing = reader.packing(step)
-            phi = reader.snapshot(step)
+            phi = run_file.snapshot(step)
             psi = reader.psi(packing)
             gas_files.append(f"gas_{step:04d}.vti")
             _write(vtkXMLImageDataWriter(), os.path.join(out_dir, gas_files[-1]), _image(
@@ -136,7 +133,7 @@ def phase_labels(phi, psi, source, outlet):
 class _RunReader:
     """What the export needs from one open run file."""
 
-    def __init__(self, run_file, h5):
+    def __init__(self, run_file):
         self.run_file = run_file
         attrs = run_file.attrs
         self.grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
@@ -144,12 +141,9 @@ class _RunReader:
         self.steps = run_file.steps()
         self.start = run_file.packing()
         self.outlet = parse_face(attrs["outlet"], self.grid.dim)
-        settings = SolverSettings.from_dict(json.loads(attrs["settings"]))
-        self.band_reach = (settings.band_width + BUFFER) * self.grid.spacing  # as PQSSolver masks psi
-        # io.py has no public reader of the stored fields and snapshots: read them by its documented layout
-        self._h5 = h5
-        fields = self._h5["fields"]
-        self.gas_source = fields["gas_source"][...] if "gas_source" in fields else None
+        self.band_reach = (run_file.settings().band_width + BUFFER) * self.grid.spacing  # as PQSSolver masks psi
+        self.fields = run_file.fields()
+        self.gas_source = self.fields.get("gas_source")
         self.source = np.zeros(self.grid.shape, dtype=bool)
         if attrs["inlet"] != "none":
             self.source |= face_mask(self.grid.shape, parse_face(attrs["inlet"], self.grid.dim))
@@ -157,14 +151,6 @@ class _RunReader:
             self.source |= self.gas_source < 0
         lower, upper = self.start.box
         self.sentinel = float(np.linalg.norm(np.asarray(upper) - np.asarray(lower)))
-
-    def stored_steps(self):
-        """Indices of the completed steps whose phi is stored, in order."""
-        done = self.run_file.completed_steps
-        return sorted(int(name) for name in self._h5["snapshots"] if int(name) < done)
-
-    def snapshot(self, step):
-        return self._h5["snapshots"][f"{step:04d}"][...]
 
     def step_scalars(self, step):
         scalars = {name: float(self.steps[name][step]) for name in STEP_SCALARS if name in self.steps}
@@ -197,12 +183,12 @@ class _RunReader:
 
     def state_image(self):
         """The saved state of the last completed step, infinite lock values replaced by sentinels."""
-        fields = self._h5["fields"]
+        fields = self.fields
         step = self.run_file.completed_steps - 1
-        phi, psi = fields["phi"][...], fields["psi"][...]
+        phi, psi = fields["phi"], fields["psi"]
         arrays = {"phi": phi, "psi": psi, "phase": self.phases(phi, psi)}
         for name in ("water_lock", "gas_lock"):
-            arrays[name] = np.clip(fields[name][...], -self.sentinel, self.sentinel)
+            arrays[name] = np.clip(fields[name], -self.sentinel, self.sentinel)
         if self.gas_source is not None:
             arrays["gas_source"] = np.clip(self.gas_source, -self.sentinel, self.sentinel)
         scalars = self.step_scalars(step) | {"lock_sentinel": self.sentinel}

@@ -1,7 +1,6 @@
 """ParaView export: the files VTK's own readers read back hold the run file's steps, phases and grains."""
 import xml.etree.ElementTree as ElementTree
 
-import h5py
 import numpy as np
 import pytest
 
@@ -62,8 +61,8 @@ def _collection(path):
 
 def test_the_time_values_are_the_curvatures_of_the_stored_steps(fixed_run):
     run, out = fixed_run
-    with h5py.File(run, "r") as f:
-        curvature = f["steps/curvature"][...]
+    with RunFile.open(run, "r") as f:
+        curvature = f.steps()["curvature"]
     for name, stem, suffix in (("gas.pvd", "gas", "vti"), ("grains.pvd", "grains", "vtu")):
         entries = _collection(out / name)
         assert [file for _, file in entries] == [f"{stem}_{s:04d}.{suffix}" for s in (0, 2)]
@@ -74,10 +73,10 @@ def test_the_time_values_are_the_curvatures_of_the_stored_steps(fixed_run):
 
 def test_phases_agree_with_the_sign_of_phi(fixed_run):
     run, out = fixed_run
-    with h5py.File(run, "r") as f:
+    with RunFile.open(run, "r") as f:
         shape = tuple(f.attrs["shape"])
-        psi = f["fields/psi"][...]
-        stored = {int(name): f["snapshots"][name][...] for name in f["snapshots"]}
+        psi = f.fields()["psi"]
+        stored = {step: f.snapshot(step) for step in f.snapshot_steps()}
     assert sorted(stored) == [0, 2]
     for step, phi in stored.items():
         image = _read(vtkXMLImageDataReader, out / f"gas_{step:04d}.vti")
@@ -96,9 +95,9 @@ def test_phases_agree_with_the_sign_of_phi(fixed_run):
 
 def test_grains_carry_yade_field_names(fixed_run):
     run, out = fixed_run
-    with h5py.File(run, "r") as f:
-        radii, centres = f["packing/radii"][...], f["packing/centres"][...]
-        forces, gas_fraction = f["steps/forces"][2], f["steps/gas_fraction"][2]
+    with RunFile.open(run, "r") as f:
+        radii, centres = f.packing().radii, f.packing().centres
+        forces, gas_fraction = f.steps()["forces"][2], f.steps()["gas_fraction"][2]
     grains = _read(vtkXMLUnstructuredGridReader, out / "grains_0002.vtu")
     data = grains.GetPointData()
     assert grains.GetNumberOfPoints() == grains.GetNumberOfCells() == len(radii)
@@ -114,10 +113,10 @@ def test_grains_carry_yade_field_names(fixed_run):
 
 def test_state_file_holds_the_locks_with_finite_sentinels(fixed_run):
     run, out = fixed_run
-    with h5py.File(run, "r") as f:
+    with RunFile.open(run, "r") as f:
         shape = tuple(f.attrs["shape"])
-        water_lock, gas_lock = f["fields/water_lock"][...], f["fields/gas_lock"][...]
-        box = f["packing/box"][...]
+        water_lock, gas_lock = f.fields()["water_lock"], f.fields()["gas_lock"]
+        box = f.packing().box
     state = _read(vtkXMLImageDataReader, out / "state.vti")
     sentinel = _field(state, "lock_sentinel")
     assert sentinel == pytest.approx(np.linalg.norm(box[1] - box[0]))
@@ -134,9 +133,9 @@ def test_moving_grains_export_their_displacement_and_mask(tmp_path):
     grains = KinematicGrains(rule=KinematicRule(0.05))
     run = _run(tmp_path / "kinematic.h5", [4.4, 4.6], grains=grains)  # the grain moves at both steps
     written = export(run, tmp_path / "vtk")
-    with h5py.File(run, "r") as f:
-        start, centres = f["packing/centres"][...], f["steps/centres"][...]
-        shape, psi = tuple(f.attrs["shape"]), f["fields/psi"][...]
+    with RunFile.open(run, "r") as f:
+        start, centres = f.packing().centres, f.steps()["centres"]
+        shape, psi = tuple(f.attrs["shape"]), f.fields()["psi"]
     last = written["steps"][-1]
     assert last == len(centres) - 1
     moved = np.linalg.norm(centres[last] - start, axis=1)
