@@ -12,12 +12,16 @@ Examples
     python -m lsmpqs paraview run.h5 --out run-paraview           # gas.pvd, grains.pvd for ParaView
 """
 import argparse
+import hashlib
+import json
+import math
 import os
 import sys
 
 import numpy as np
 
 from .io import RunFile, RunFileError
+from .memory import check_schedule_length
 from .packing import Packing, PackingError, read_text
 from .grains import FixedGrains, KinematicGrains
 from .kinematic import KinematicRule
@@ -35,6 +39,19 @@ def _box(text):
         raise argparse.ArgumentTypeError(f"--box takes X0,Y0,X1,Y1 (2D) or X0,Y0,Z0,X1,Y1,Z1 (3D), got {len(values)} numbers")
     half = len(values) // 2
     return np.array([values[:half], values[half:]])
+
+
+def _bytes(text):
+    """'4G', '512M', '2.5e9': a number of bytes (K, M, G, T are powers of 1024)."""
+    units = {"K": 2 ** 10, "M": 2 ** 20, "G": 2 ** 30, "T": 2 ** 40}
+    scale = units.get(text[-1:].upper(), 1)
+    try:
+        value = float(text[:-1] if scale > 1 else text) * scale
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a size such as 4G, 512M or 2.5e9") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"--max-memory must be finite and positive, got '{text}'")
+    return value
 
 
 def _parser():
@@ -55,14 +72,18 @@ def _parser():
     drain_cmd.add_argument("--grains", choices=("fixed", "kinematic"), default="fixed",
                            help="fixed grains, or the report's kinematic rule after every step")
     drain_cmd.add_argument("--k0", type=float, help="kinematic: largest grain step (packing length unit)")
-    drain_cmd.add_argument("--rigid-fraction", type=float, default=0.8,
+    drain_cmd.add_argument("--rigid-fraction", type=float,
                            help="kinematic: centres stay at least RF (r_i + r_j) apart (default 0.8)")
     drain_cmd.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
                            help="kinematic: space a grain leaves fills with the fluid that touched it there "
                                 "(default) or with water (README, the kinematic cases)")
     drain_cmd.add_argument("--gamma", type=float, default=1.0,
                            help="interfacial tension for the stored forces (default 1: forces in units of gamma)")
-    drain_cmd.add_argument("--resume", action="store_true", help="continue --out from its last complete step")
+    drain_cmd.add_argument("--resume", action="store_true",
+                           help="continue --out from its last complete step (the same packing and settings)")
+    drain_cmd.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
+    drain_cmd.add_argument("--max-memory", type=_bytes,
+                           help="refuse a grid estimated to need more (e.g. 4G; default: the memory available)")
     drain_cmd.add_argument("--scheme", choices=("weno5", "eno2"), default="weno5")
     drain_cmd.add_argument("--speed-tolerance", type=float, default=SolverSettings.speed_tolerance,
                            help="interface at rest below this fraction of the driving speed")
@@ -73,6 +94,7 @@ def _parser():
     imbibe_cmd.add_argument("run", help="drainage run file to start from")
     imbibe_cmd.add_argument("--curvature", required=True, help="START:STOP:STEP, falling")
     imbibe_cmd.add_argument("--out", help="run file to write (default RUN-imbibition.h5)")
+    imbibe_cmd.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     imbibe_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
     imbibe_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
 
@@ -83,69 +105,164 @@ def _parser():
 
 
 def _drain(args):
-    if args.resume and os.path.exists(args.out):
-        _check_resumable(args)
-        return resume(args.out, progress=not args.quiet)
+    _check_options(args)
+    schedule = _schedule(args.curvature, +1)
+    grains = _grain_model(args)
+    settings = SolverSettings(trapping=not args.no_trapping, scheme=args.scheme,
+                              speed_tolerance=args.speed_tolerance)
+    if _same_file(args.packing, args.out):
+        raise ValueError(f"--out {args.out} is the packing file; give another --out")
     centres, radii = read_text(args.packing, dim=args.dim)
     if args.box.shape[1] != centres.shape[1]:
         raise PackingError(f"the packing is {centres.shape[1]}D but --box gives {args.box.shape[1]}D corners")
     packing = Packing(centres, radii, args.box)
-    settings = SolverSettings(trapping=not args.no_trapping, scheme=args.scheme,
-                              speed_tolerance=args.speed_tolerance)
-    schedule = parse_schedule(args.curvature, +1)
+    if os.path.exists(args.out):
+        if args.resume:
+            _check_resumable(args, packing, schedule, settings, grains)
+            return resume(args.out, progress=not args.quiet)
+        _refuse_existing(args.out, args.overwrite, "--resume to continue it, ")
     return drain(packing, schedule, args.voxels_per_radius, out=args.out, inlet=args.inlet, outlet=args.outlet,
                  settings=settings, progress=not args.quiet, field_stride=args.field_stride,
-                 grains=_grain_model(args))
+                 grains=grains, max_memory=args.max_memory)
+
+
+def _check_options(args):
+    """Refuse unusable options before any file is read or written."""
+    _check_out(args.out)
+    _check_stride(args.field_stride)
+    if args.resume and args.overwrite:
+        raise ValueError("--resume continues --out and --overwrite replaces it: give one of them")
+    if not (math.isfinite(args.voxels_per_radius) and args.voxels_per_radius >= 2):
+        raise ValueError(f"--voxels-per-radius must be a finite number of at least 2, got {args.voxels_per_radius}")
+    for option, value in (("--gamma", args.gamma), ("--speed-tolerance", args.speed_tolerance),
+                          ("--k0", args.k0)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{option} must be finite and positive, got {value}")
+    if args.rigid_fraction is not None and not 0 < args.rigid_fraction <= 1:
+        raise ValueError(f"--rigid-fraction must lie in (0, 1], got {args.rigid_fraction}")
+
+
+def _check_out(out):
+    if out is not None and not out.strip():
+        raise ValueError("--out is empty: give the run file to write")
+    if out is not None and os.path.isdir(out):
+        raise ValueError(f"--out {out} is a folder; give a file name")
+    folder = os.path.dirname(os.path.abspath(out)) if out else "."
+    if not os.path.isdir(folder):
+        raise ValueError(f"the folder of --out {out} does not exist")
+
+
+def _check_stride(stride):
+    if stride < 1:
+        raise ValueError(f"--field-stride must be at least 1 (phi is stored every N steps), got {stride}")
+
+
+def _schedule(text, direction):
+    """The curvature schedule, its length checked before it is built."""
+    try:
+        start, stop, step = (float(v) for v in text.split(":"))
+    except ValueError:
+        start = stop = step = math.nan  # parse_schedule says what is wrong
+    if all(math.isfinite(v) for v in (start, stop, step)) and step != 0:
+        check_schedule_length(start, stop, step)
+    return parse_schedule(text, direction)
+
+
+def _same_file(a, b):
+    return os.path.exists(a) and os.path.exists(b) and os.path.samefile(a, b)
+
+
+def _refuse_existing(out, overwrite, alternative=""):
+    if not overwrite:
+        raise RunFileError(f"{out} exists; give --overwrite to replace it, {alternative}or another --out")
 
 
 def _grain_model(args):
     if args.grains == "fixed":
-        if args.k0 is not None:
-            raise ValueError("--k0 only applies with --grains kinematic")
-        if args.vacated_space != "touching":
-            raise ValueError("--vacated-space only applies with --grains kinematic")
+        for option, value, default in (("--k0", args.k0, None), ("--rigid-fraction", args.rigid_fraction, None),
+                                       ("--vacated-space", args.vacated_space, "touching")):
+            if value != default:
+                raise ValueError(f"{option} only applies with --grains kinematic")
         return FixedGrains(gamma=args.gamma)
     if args.k0 is None:
         raise ValueError("--grains kinematic needs --k0 LENGTH (the largest grain step, in the packing's unit)")
-    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, args.rigid_fraction,
+    rigid_fraction = 0.8 if args.rigid_fraction is None else args.rigid_fraction
+    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, rigid_fraction,
                                                                  vacated_space=args.vacated_space))
 
 
-def _check_resumable(args):
-    """--resume continues only the run these arguments describe."""
+SETTING_OPTIONS = {"trapping": "--no-trapping", "scheme": "--scheme", "speed_tolerance": "--speed-tolerance"}
+
+
+def _check_resumable(args, packing, schedule, settings, grains):
+    """--resume continues only the run these arguments describe: every difference is named."""
     with RunFile.open(args.out, "r") as run_file:
-        saved = run_file.schedule
-        wanted = parse_schedule(args.curvature, +1)
-        if saved.shape != wanted.shape or not np.allclose(saved, wanted):
-            raise RunFileError(f"{args.out} was run with another curvature schedule; "
-                               "remove --resume or the file to start afresh")
-        if float(run_file.attrs["voxels_per_radius"]) != args.voxels_per_radius:
-            raise RunFileError(f"{args.out} was run at {run_file.attrs['voxels_per_radius']} voxels per radius")
-        if run_file.attrs["grains"] != _grain_model(args).to_json():
-            raise RunFileError(f"{args.out} was run with other grain settings ({run_file.attrs['grains']})")
+        attrs = run_file.attrs
+        run_file.grains()  # a model lsmpqs can continue
+        saved = run_file.packing()
+        differences = []
+        if saved.dim != packing.dim:
+            differences.append(f"dimension: the run is {saved.dim}D, {args.packing} gives {packing.dim}D")
+        else:
+            if not np.array_equal(saved.box, packing.box):
+                differences.append(f"--box: run {_corners(saved.box)}, now {_corners(packing.box)}")
+            if _digest(saved) != _digest(packing):
+                differences.append(f"packing: {args.packing} ({packing.n_grains} grains, sha256 {_digest(packing)}) "
+                                   f"is not the one the run started from ({saved.n_grains} grains, sha256 "
+                                   f"{_digest(saved)})")
+        done = run_file.schedule
+        if done.shape != schedule.shape or not np.allclose(done, schedule):
+            differences.append(f"--curvature: another curvature schedule (run {done[0]:g} to {done[-1]:g} in "
+                               f"{len(done)} steps, now {schedule[0]:g} to {schedule[-1]:g} in {len(schedule)})")
+        if float(attrs["voxels_per_radius"]) != args.voxels_per_radius:
+            differences.append(f"--voxels-per-radius: run {float(attrs['voxels_per_radius']):g}, "
+                               f"now {args.voxels_per_radius:g}")
+        for option, key in (("--inlet", "inlet"), ("--outlet", "outlet")):
+            if attrs[key] != getattr(args, key):
+                differences.append(f"{option}: run {attrs[key]}, now {getattr(args, key)}")
+        run_settings, now = run_file.settings().to_dict(), settings.to_dict()
+        for key in run_settings:
+            if run_settings[key] != now[key]:
+                differences.append(f"{SETTING_OPTIONS.get(key, key)}: run {key} = {run_settings[key]!r}, "
+                                   f"now {now[key]!r}")
+        try:
+            run_grains = json.loads(attrs["grains"])
+        except ValueError as error:
+            raise RunFileError(f"{args.out}: the attribute 'grains' is not valid JSON ({error})") from None
+        new_grains = json.loads(grains.to_json())
+        for key in sorted(set(run_grains) | set(new_grains)):
+            if run_grains.get(key) != new_grains.get(key):
+                option = "--grains" if key == "name" else "--" + key.replace("_", "-")
+                differences.append(f"{option}: run {run_grains.get(key)!r}, now {new_grains.get(key)!r}")
+        if int(attrs["field_stride"]) != args.field_stride:
+            differences.append(f"--field-stride: run {int(attrs['field_stride'])}, now {args.field_stride}")
+    if differences:
+        raise RunFileError(f"{args.out} was run with other input than this --resume gives: " + "; ".join(differences)
+                           + ". Give the run's own input to continue it, or --overwrite to start afresh")
+
+
+def _digest(packing):
+    """Short sha256 of a packing's centres, radii and box (float64 bytes)."""
+    digest = hashlib.sha256()
+    for array in (packing.centres, packing.radii, packing.box):
+        digest.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
+    return digest.hexdigest()[:12]
+
+
+def _corners(box):
+    return ",".join(f"{v:g}" for v in np.asarray(box).ravel())
 
 
 def _imbibe(args):
-    out = args.out or os.path.splitext(args.run)[0] + "-imbibition.h5"
-    return imbibe(args.run, parse_schedule(args.curvature, -1), out, progress=not args.quiet,
-                  field_stride=args.field_stride)
-
-
-def _paraview(args):
-    try:
-        from .paraview import export
-    except ImportError as error:
-        print(f"error: the ParaView export needs VTK (python3-vtk9, or pip install vtk): {error}", file=sys.stderr)
-        return 2
-    out = args.out or os.path.splitext(args.run)[0] + "-paraview"
-    try:
-        written = export(args.run, out)
-    except (RunFileError, OSError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    print(f"{len(written['steps'])} steps written to {out}: open {os.path.basename(written['gas'])} and "
-          f"{os.path.basename(written['grains'])} in ParaView")
-    return 0
+    _check_out(args.out)
+    _check_stride(args.field_stride)
+    schedule = _schedule(args.curvature, -1)
+    out = _run_file_out(args)
+    if _same_file(args.run, out):
+        raise ValueError(f"--out {out} is the drainage run imbibition starts from; give another --out")
+    if os.path.exists(out):
+        _refuse_existing(out, args.overwrite)
+    return imbibe(args.run, schedule, out, progress=not args.quiet, field_stride=args.field_stride)
 
 
 def _run_file_out(args):
@@ -169,6 +286,23 @@ def _stopped(args):
         return f"stopped: {out} holds all {total} steps"
     again = "continue with --resume" if args.command == "drain" else "start it again with --overwrite"
     return (f"stopped: {out} holds {done} of {total} steps (the step in progress is not in it); {again}")
+
+
+def _paraview(args):
+    try:
+        from .paraview import export
+    except ImportError as error:
+        print(f"error: the ParaView export needs VTK (python3-vtk9, or pip install vtk): {error}", file=sys.stderr)
+        return 2
+    out = args.out or os.path.splitext(args.run)[0] + "-paraview"
+    try:
+        written = export(args.run, out)
+    except (RunFileError, OSError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    print(f"{len(written['steps'])} steps written to {out}: open {os.path.basename(written['gas'])} and "
+          f"{os.path.basename(written['grains'])} in ParaView")
+    return 0
 
 
 def _join_negative_values(argv):

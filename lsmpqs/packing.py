@@ -130,8 +130,8 @@ def read_text(path, dim=None):
     radii : (N,) array
     """
     rows = []
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
+    with open(path, encoding="utf-8-sig") as f:  # a byte-order mark, as some editors write, is skipped
+        for number, line in enumerate(_lines(f, path), 1):
             text = line.strip()
             if not text:
                 continue
@@ -154,6 +154,14 @@ def read_text(path, dim=None):
     if dim not in (2, 3):
         raise PackingError(f"dim must be 2 or 3, got {dim}")
     return data[:, :dim], data[:, 3]
+
+
+def _lines(f, path):
+    """The lines of a text file; bytes that are not UTF-8 raise a PackingError naming the file."""
+    try:
+        yield from f
+    except UnicodeDecodeError as error:
+        raise PackingError(f"{path} is not a UTF-8 text file ({error})") from None
 
 
 def write_text(path, packing):

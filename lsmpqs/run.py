@@ -1,9 +1,13 @@
 """Drainage and imbibition over a curvature schedule, with progress and run files."""
+import os
 import sys
 import time
 
+import numpy as np
+
 from .grains import FixedGrains
-from .io import RunFile
+from .io import RunFile, RunFileError
+from .memory import check_memory
 from .pqs import PQSSolver
 from .resolution import check_schedule
 
@@ -50,15 +54,20 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
 
 
 def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+", settings=None,
-          progress=True, field_stride=1, grains=None, initial_gas=None):
+          progress=True, field_stride=1, grains=None, initial_gas=None, max_memory=None):
     """Primary drainage of ``packing`` through ``schedule`` (rising curvatures).
 
     ``grains`` is the grain model (default fixed grains, see ``lsmpqs.grains``);
-    ``initial_gas`` as for ``PQSSolver``.  Returns the solver at the end state
-    and the list of StepRecord.
+    ``initial_gas`` as for ``PQSSolver``.  The grid's memory is estimated
+    first (``memory.check_memory``, against ``max_memory`` bytes or the
+    memory available), and a box without pore space is refused, both before
+    ``out`` is created.  Returns the solver at the end state and the list of
+    StepRecord.
     """
+    check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
                        initial_gas=initial_gas)
+    check_pore_space(solver)
     run_file = RunFile.create(out, solver, "drainage", schedule, field_stride, grains) if out else None
     try:
         records = run_schedule(solver, schedule, run_file, progress, grains=grains)
@@ -71,7 +80,7 @@ def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+
 def resume(path, progress=True):
     """Continue an interrupted run file from its last complete step."""
     with RunFile.open(path) as run_file:
-        done = run_file.truncate_to_fields()
+        done = run_file.completed_steps
         schedule = run_file.schedule
         if done >= len(schedule):
             if progress:
@@ -84,8 +93,25 @@ def resume(path, progress=True):
 
 
 def imbibe(source, schedule, out, progress=True, field_stride=1):
-    """Imbibition (falling curvatures) from the last state of the run file ``source``."""
+    """Imbibition (falling curvatures) from the last state of the run file ``source``.
+
+    Raises
+    ------
+    RunFileError
+        If ``out`` is ``source``, or ``source`` has no completed step or
+        ended below ``schedule[0]`` (imbibition starts at or below the
+        drainage's last curvature), before ``out`` is touched.
+    """
+    if os.path.exists(out) and os.path.samefile(source, out):
+        raise RunFileError(f"--out {out} is the drainage run imbibition starts from; give another --out")
     with RunFile.open(source, "r") as drained:
+        done = drained.completed_steps
+        if done == 0:
+            raise RunFileError(f"{source} has no completed step to start imbibition from")
+        last = float(drained.steps()["curvature"][-1])
+        if schedule[0] > last:
+            raise RunFileError(f"imbibition must start at or below the last curvature of {source}, "
+                               f"C = {last:g} (step {done}); the schedule starts at {schedule[0]:g}")
         solver = drained.solver()
         drainage_grains = drained.grains()
     grains = FixedGrains(drainage_grains.gamma, drainage_grains.contact_angle)  # grains rest where drainage left them
@@ -95,3 +121,12 @@ def imbibe(source, schedule, out, progress=True, field_stride=1):
     finally:
         run_file.close()
     return solver, records
+
+
+def check_pore_space(solver):
+    """Refuse a grid whose pore space is empty (every node inside a grain or a reservoir face)."""
+    if not solver.pore_volume > 0:
+        lower, upper = np.asarray(solver.packing.box)
+        raise ValueError(f"the box {lower.tolist()} to {upper.tolist()} holds no pore space: every grid node "
+                         f"lies inside one of the {solver.packing.n_grains} grains; enlarge the box or move it "
+                         "off the grains")

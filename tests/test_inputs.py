@@ -1,4 +1,6 @@
 """Bad input gets a clear error that says what is wrong."""
+import re
+
 import numpy as np
 import pytest
 
@@ -90,3 +92,14 @@ def test_command_line_reports_bad_input_and_exits_2(tmp_path, capsys):
                  "--voxels-per-radius", "4", "--out", str(tmp_path / "run.h5")])
     assert code == 2
     assert "2D but --box gives 3D" in capsys.readouterr().err
+
+
+def test_packing_file_with_a_byte_order_mark_or_not_in_utf8(tmp_path):
+    marked = tmp_path / "marked.txt"
+    marked.write_bytes(b"\xef\xbb\xbf#format x_y_z_r\n0 0 0 1\n3 0 0 1\n")
+    centres, radii = read_text(marked)
+    assert centres.tolist() == [[0.0, 0.0], [3.0, 0.0]] and radii.tolist() == [1.0, 1.0]
+    latin = tmp_path / "latin.txt"
+    latin.write_bytes("#format x_y_z_r\n# r\xe9sum\xe9\n0 0 0 1\n".encode("latin-1"))
+    with pytest.raises(PackingError, match=re.escape(f"{latin} is not a UTF-8 text file")):
+        read_text(latin)
