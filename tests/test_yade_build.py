@@ -32,8 +32,9 @@ def _env():
     return env
 
 
-def run_check(name, workdir, timeout=120):
-    proc = subprocess.run([DEBIAN_PYTHON, os.path.join(SCRIPTS, "build_checks.py"), name, str(workdir)],
+def run_check(name, workdir, *args, timeout=120):
+    proc = subprocess.run([DEBIAN_PYTHON, os.path.join(SCRIPTS, "build_checks.py"), name, str(workdir)]
+                          + [str(a) for a in args],
                           capture_output=True, text=True, env=_env(), cwd=str(workdir), timeout=timeout)
     assert proc.returncode == 0, (f"check {name} exited with {proc.returncode}:\n"
                                   f"{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}")
@@ -133,14 +134,59 @@ def _stress_checks(r):
     assert r["reload_seconds"] < 1.0
     assert r["after_reload_step"]["sigma_v"] == pytest.approx(SIGMA_V, rel=SMOKE_STRESS_TOLERANCE)
     assert "TriaxialStressController" in r["names"]
+    # a freshly prepared sample and the cached one go on to the same positions, bit for bit
+    assert r["continued_alike"] and r["continued_moved"] > 0
+
+
+@pytest.fixture(scope="module")
+def prepared(tmp_path_factory):
+    """The smoke sample, prepared once (no cohesion): the check's results and its cache folder."""
+    if not (os.path.isdir(YADE_PY) and os.path.exists(DEBIAN_PYTHON)):
+        pytest.skip("Debian's YADE is not installed")
+    folder = tmp_path_factory.mktemp("prepared")
+    return run_check("prepare", folder), folder
 
 
 @pytest.mark.yade
 @needs_yade
-def test_smoke_preparation_reaches_the_target_stress_and_is_cached(tmp_path):
-    r = run_check("prepare", tmp_path)
+def test_smoke_preparation_reaches_the_target_stress_and_is_cached(prepared):
+    r, _ = prepared
     _stress_checks(r)
     assert not COHESIVE & set(r["names"]) and r["bonds"] == 0
+
+
+@pytest.mark.yade
+@needs_yade
+def test_a_cache_file_of_another_seed_is_refused_and_rebuilt(prepared, tmp_path):
+    r = run_check("cache_other_seed", tmp_path, prepared[1])
+    assert not r["from_cache"] and r["seed1_from_cache"]
+    assert any(r["path"] in line and "preparation.seed 1 (asked 2)" in line and "preparing the sample again" in line
+               for line in r["lines"]), r["lines"]
+    assert not r["same_as_seed1"]
+    assert r["again_from_cache"] and r["stored_seed"] == 2  # the rebuilt seed-2 sample replaced the copy
+
+
+@pytest.mark.yade
+@needs_yade
+def test_a_truncated_cache_file_is_reported_by_name_and_rebuilt(prepared, tmp_path):
+    r = run_check("cache_truncated", tmp_path, prepared[1])
+    assert not r["from_cache"] and r["cached_from_cache"]
+    assert any(r["path"] in line and "damaged" in line and "preparing the sample again" in line
+               for line in r["lines"]), r["lines"]
+    assert r["rebuilt_same"]  # the preparation is deterministic: the rebuilt sample is the lost one
+    assert r["again_from_cache"]  # and it replaced the truncated file
+
+
+@pytest.mark.yade
+@needs_yade
+def test_engines_of_a_cache_file_are_never_run(prepared, tmp_path):
+    r = run_check("cache_pyrunner", tmp_path, prepared[1])
+    assert r["ran_as_loaded"], "control: the tampered file's PyRunner should run when its engines are used"
+    assert r["from_cache"] and not r["ran_in_case"]
+    assert "PyRunner" not in r["names"] and r["names"] == prepared[0]["names"]
+    assert any("PyRunner" in line and "not used" in line for line in r["lines"]), r["lines"]
+    first, second = r["temporary_names"]
+    assert first != second and first.endswith(".yade.gz")
 
 
 @pytest.mark.yade

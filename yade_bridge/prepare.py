@@ -20,21 +20,33 @@ model"), for a 2D sample built by :mod:`yade_bridge.build`:
 4. bond: if the scene has cohesion, every grain-grain contact is bonded
    (``build.bond_contacts``), then the sample is brought back to equilibrium.
 
-The servo stays in O.engines (label 'triax', holding sigma_v) in the saved
-sample; remove it for a fixed top wall.  The sample is saved with ``O.save``
-in ``cache_dir`` under a name that hashes every input of the protocol (the
-Preparation, the scene's mechanical parameters, yade's version), and loaded
-from there next time.
+The servo stays in O.engines (label 'triax', holding sigma_v) in the
+prepared sample; remove it for a fixed top wall.
+
+The sample is saved with ``O.save`` in ``cache_dir`` under a name that hashes
+every input of the protocol (the Preparation, the scene's mechanical
+parameters, yade's version), and loaded from there next time.  ``O.load``
+does not restore a simulation bit for bit (the run goes on differently
+from the state in memory), so a freshly prepared sample is saved and loaded
+back too: the run always continues from the saved state, and gives the same
+numbers whether the sample was prepared or loaded.  A cache file is not
+trusted: the inputs stored in it must equal the requested ones, a file that
+cannot be read is reported by name, and either way the sample is prepared
+again; the engines (and O.dt) are rebuilt from the scene after every load,
+never taken from the file.
 
 Stresses are compression-positive, in Pa: wall force / (wall length * depth),
 depth the layer thickness of :mod:`yade_bridge.build`.
 """
 from dataclasses import asdict, dataclass, field
+import gzip
 import hashlib
 import json
 import math
 import os
+import tempfile
 import time
+import uuid
 
 import numpy as np
 
@@ -43,10 +55,12 @@ from .build import O, W, WALL_IDS, layer, utils, yade
 from lsmpqs.packing import Packing
 from lsmpqs.scene import SceneError
 
-FORMAT = 1  # bump when the protocol changes, so old cache files are not reused
+FORMAT = 2  # bump when the protocol changes, so old cache files are not reused
 STANDARD_GRAVITY = 9.81
+DT_FRACTION = 0.5  # O.dt = DT_FRACTION * PWaveTimeStep(), as build_layer sets it
 DENSE_FRACTION = 0.82  # area fraction of a compacted 2D disk packing, for sizing the box
 SAMPLE_TAG = "lsmpqs_sample"
+MAX_STRESS_STRAIN = 0.01  # sigma_v / young above this: contacts overlap too much for a sound DEM sample
 SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many steps to move its radius
 # scene fields that change the prepared sample (the rest only matter once gas flows)
 _MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
@@ -144,17 +158,38 @@ class Sample:
     seconds: dict = field(default_factory=dict)
 
 
-def cache_key(scene, preparation):
-    """Hash of everything that determines the prepared sample."""
+def _inputs(scene, preparation):
+    """Everything that determines the prepared sample, as stored in the cache file (JSON types)."""
     attrs = scene.to_attrs()
     inputs = {"format": FORMAT, "yade": yade.config.version,
               "preparation": asdict(preparation),
               "scene": {name: attrs.get(name) for name in _MECHANICAL}}
-    return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:20]
+    return json.loads(json.dumps(inputs, sort_keys=True))
+
+
+def cache_key(scene, preparation):
+    """Hash of everything that determines the prepared sample."""
+    return hashlib.sha256(json.dumps(_inputs(scene, preparation), sort_keys=True).encode()).hexdigest()[:20]
+
+
+def _differences(stored, wanted, prefix=""):
+    """'name stored (asked wanted)' for every leaf of two nested dicts that differs."""
+    if not (isinstance(stored, dict) and isinstance(wanted, dict)):
+        return [] if stored == wanted else [f"{prefix} {stored!r} (asked {wanted!r})"]
+    out = []
+    for name in sorted(set(stored) | set(wanted)):
+        out += _differences(stored.get(name), wanted.get(name), f"{prefix}.{name}" if prefix else name)
+    return out
+
+
+def _unique(path):
+    """A name beside ``path`` no other process or call uses (O.save picks the format by the suffix)."""
+    stem = path[:-len(".yade.gz")] if path.endswith(".yade.gz") else path
+    return f"{stem}.{os.getpid()}-{uuid.uuid4().hex}.partial.yade.gz"
 
 
 def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
-    """The prepared sample for ``scene``: loaded from ``cache_dir`` or made and saved there.
+    """The prepared sample for ``scene``: loaded from ``cache_dir`` or made, saved and loaded back.
 
     Parameters
     ----------
@@ -163,13 +198,22 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
         sample its DEM scene prepared).
     preparation : Preparation
     cache_dir : str or None
-        Where samples are kept; None: neither read nor write a cache.
+        Where samples are kept; None: neither read nor write a cache (the
+        sample still goes through a temporary file, so that the run is the
+        same as with a cache).
     log : callable or None
-        Called with one line per stage.
+        Called with one line per stage, and with the reason a cache file is
+        not used.
 
     Returns
     -------
     Sample
+
+    Raises
+    ------
+    PreparationError
+        When the preparation does not reach its targets or the DEM blows up
+        during it (the message names the setting to change).
     """
     if scene.mobility != "dem":
         raise SceneError(f"prepare_sample needs a scene with mobility 'dem', got {scene.mobility!r}: prepare the "
@@ -180,30 +224,83 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
         os.makedirs(cache_dir, exist_ok=True)
         path = os.path.join(os.path.abspath(cache_dir), f"sample-{cache_key(scene, preparation)}.yade.gz")
         if os.path.exists(path):
-            O.load(path)
-            # the cached sample may have been made by a scene with other non-mechanical settings
-            info = json.loads(O.tags[_build.TAG])
-            info["scene"] = scene.to_attrs()
-            O.tags[_build.TAG] = json.dumps(info)
-            made = json.loads(O.tags[SAMPLE_TAG])
-            log(f"prepare: loaded {path}")
-            return Sample(current_packing(), made["sigma_v"], made["sigma_h"], made["lateral_ratio"], layer().depth,
-                          made["bonds"], path, True, made["steps"], made["seconds"])
-    sample = _make(scene, preparation, log)
-    if path is not None:
-        made = {k: getattr(sample, k) for k in ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")}
-        made["preparation"] = asdict(preparation)
-        O.tags[SAMPLE_TAG] = json.dumps(made)
-        partial = f"{path[:-len('.yade.gz')]}.partial{os.getpid()}.yade.gz"  # O.save picks the format by suffix
+            sample = _load(path, scene, preparation, log)
+            if sample is not None:
+                log(f"prepare: loaded {path}")
+                return sample
+    made = _make(scene, preparation, log)
+    record = {k: getattr(made, k) for k in ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")}
+    record["inputs"] = _inputs(scene, preparation)
+    record["preparation"] = asdict(preparation)
+    O.tags[SAMPLE_TAG] = json.dumps(record)
+    partial = _unique(path or os.path.join(tempfile.gettempdir(), "lsmpqs-sample.yade.gz"))
+    try:
         O.save(partial)
-        os.replace(partial, path)
-        log(f"prepare: saved {path}")
-    sample.path = path
+        sample = _load(partial, scene, preparation, log)  # go on from the saved state, as a cached run does
+        if sample is None:
+            raise RuntimeError(f"the sample just saved to {partial} does not load back")
+        if path is not None:
+            os.replace(partial, path)
+            log(f"prepare: saved {path}")
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
+    sample.path, sample.from_cache = path, False
     return sample
+
+
+def _load(path, scene, preparation, log):
+    """The sample in ``path`` loaded into O with engines and O.dt rebuilt, or None (why is logged)."""
+    try:
+        with gzip.open(path, "rb") as stream:  # reads the whole file: a truncated or damaged one fails here
+            while stream.read(1 << 20):
+                pass
+        O.load(path)
+        made = json.loads(O.tags[SAMPLE_TAG])
+        info = json.loads(O.tags[_build.TAG])
+        stored = made["inputs"]
+        grains = len(layer().grain_ids)
+    except Exception as error:  # noqa: BLE001 (whatever is wrong with the file, it is not used)
+        log(f"prepare: cache file {path} is damaged or not a prepared sample ({type(error).__name__}: {error}); "
+            "preparing the sample again")
+        return None
+    differs = _differences(stored, _inputs(scene, preparation))
+    if differs:
+        log(f"prepare: cache file {path} was made with other inputs ({'; '.join(differs)}); preparing the "
+            "sample again")
+        return None
+    if grains != preparation.n_grains:
+        log(f"prepare: cache file {path} holds {grains} grains, not {preparation.n_grains}; preparing the sample "
+            "again")
+        return None
+    # the cached sample may have been made by a scene with other non-mechanical settings
+    info["scene"] = scene.to_attrs()
+    O.tags[_build.TAG] = json.dumps(info)
+    found = _build.engine_names()
+    O.engines = _engines(scene, preparation)
+    O.dt = DT_FRACTION * utils.PWaveTimeStep()
+    if found != _build.engine_names():
+        log(f"prepare: the engines stored in {path} ({', '.join(found)}) are not used: rebuilt from the scene")
+    return Sample(current_packing(), made["sigma_v"], made["sigma_h"], made["lateral_ratio"], layer().depth,
+                  made["bonds"], path, True, made["steps"], made["seconds"])
+
+
+def _servo(p):
+    """The oedometric servo: lateral walls fixed, the top wall holding sigma_v."""
+    return W.TriaxialStressController(internalCompaction=False, thickness=0, stressMask=2, goal1=0,
+                                      goal2=-p.sigma_v, goal3=0, max_vel=0.05, wall_bottom_activated=False,
+                                      wall_left_activated=False, label="triax")
+
+
+def _engines(scene, p):
+    """The prepared sample's engines: the scene's, the servo before the integrator."""
+    engines = _build.engines(scene, p.damping)
+    return engines[:-1] + [_servo(p)] + engines[-1:]
 
 
 def _make(scene, p, log):
     steps, seconds = {}, {}
+    advice = _blowup_advice(scene, p)
     r_max = 2 * p.r_min
     mean_area = math.pi * 7.0 / 3.0 * p.r_min ** 2  # pi E[r^2], r uniform in [r_min, 2 r_min]
     width = math.sqrt(p.n_grains * mean_area / (DENSE_FRACTION * p.aspect))
@@ -220,7 +317,8 @@ def _make(scene, p, log):
                                f"({p.cloud_fraction})")
     centres = np.array([c for c, r in cloud])[:, :2]
     radii = np.array([r for c, r in cloud])
-    built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping)
+    built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping,
+                                 dt_fraction=DT_FRACTION)
     newton = _build.find_engine(W.NewtonIntegrator)
     log(f"prepare: {p.n_grains} grains, r in [{radii.min():.3g}, {radii.max():.3g}] m, box {width:.3g} x "
         f"{height:.3g} m, depth {built.depth:.3g} m, dt {O.dt:.3g} s")
@@ -235,7 +333,7 @@ def _make(scene, p, log):
         return (_unbalanced() < p.settle_tolerance
                 and _max_speed(built.grain_ids) < speed_limit)
 
-    steps["settle"] = _run_until(settled, p.max_steps, "settling", built)
+    steps["settle"] = _run_until(settled, p.max_steps, "settling", built, advice)
     seconds["settle"] = time.perf_counter() - started
     weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
     log(f"prepare: settled in {steps['settle']} steps ({seconds['settle']:.1f} s), unbalanced force "
@@ -248,17 +346,14 @@ def _make(scene, p, log):
     top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in built.grain_ids)
     O.bodies[WALL_IDS["ymax"]].state.pos = (O.bodies[WALL_IDS["ymax"]].state.pos[0], top,
                                             O.bodies[WALL_IDS["ymax"]].state.pos[2])
-    triax = W.TriaxialStressController(internalCompaction=False, thickness=0, stressMask=2, goal1=0,
-                                       goal2=-p.sigma_v, goal3=0, max_vel=0.05, wall_bottom_activated=False,
-                                       wall_left_activated=False, label="triax")
-    O.engines = O.engines[:-1] + [triax] + O.engines[-1:]
+    O.engines = O.engines[:-1] + [_servo(p)] + O.engines[-1:]
 
     def compacted():
         s = wall_stresses()
         return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
                 and _unbalanced() < p.equilibrium_tolerance)
 
-    steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built)
+    steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built, advice)
     seconds["compact"] = time.perf_counter() - started
     s = wall_stresses()
     log(f"prepare: compacted in {steps['compact']} steps ({seconds['compact']:.1f} s): sigma_v "
@@ -269,7 +364,7 @@ def _make(scene, p, log):
     if scene.cohesion:
         started = time.perf_counter()
         bonds = _build.bond_contacts()
-        steps["bond"] = 2 + _run_until(compacted, p.max_steps, "equilibrium after bonding", built)
+        steps["bond"] = 2 + _run_until(compacted, p.max_steps, "equilibrium after bonding", built, advice)
         seconds["bond"] = time.perf_counter() - started
         s = wall_stresses()
         log(f"prepare: {bonds} bonds; back to equilibrium in {steps['bond']} steps: sigma_v "
@@ -278,13 +373,31 @@ def _make(scene, p, log):
                   bonds, None, False, steps, seconds)
 
 
-def _run_until(done, max_steps, stage, built, chunk=1000):
-    """Step in chunks until done(); checks for blow-up after each chunk; returns the steps taken."""
+def _blowup_advice(scene, p):
+    """Which setting to change when the preparation blows up."""
+    strain = p.sigma_v / scene.young
+    if strain > MAX_STRESS_STRAIN:
+        return (f"the grains are too soft for the target stress: sigma_v / young = {strain:.3g} (young "
+                f"{scene.young:.3g} Pa), the contact overlap it takes relative to a grain, where a DEM sample "
+                f"needs at most {MAX_STRESS_STRAIN:g}: raise young to at least {p.sigma_v / MAX_STRESS_STRAIN:.3g} "
+                f"Pa or lower sigma_v")
+    return (f"sigma_v / young = {strain:.3g} is small enough, so lower the settling gravity (gravity_scale "
+            f"{p.gravity_scale:g}) or raise the damping ({p.damping:g})")
+
+
+def _run_until(done, max_steps, stage, built, advice="", chunk=1000):
+    """Step in chunks until done(); checks for blow-up after each chunk; returns the steps taken.
+
+    A blow-up becomes a PreparationError naming the stage and carrying ``advice``.
+    """
     taken = 0
     while taken < max_steps:
         O.run(chunk, True)
         taken += chunk
-        check_blowup(built)
+        try:
+            check_blowup(built)
+        except DEMBlowUp as error:
+            raise PreparationError(f"sample preparation blew up during {stage} ({error}); {advice}") from None
         if done():
             return taken
     raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {_unbalanced():.3g}, "

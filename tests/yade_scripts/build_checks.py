@@ -3,8 +3,11 @@
 Run as ``/usr/bin/python3 build_checks.py CHECK [WORKDIR]`` with the repository
 on PYTHONPATH; prints one line ``RESULT <json>`` for the test to assert on.
 """
+import dataclasses
 import json
 import math
+import os
+import shutil
 import sys
 
 import numpy as np
@@ -118,11 +121,16 @@ def check_no_cohesion_bond(workdir):
 
 
 SMOKE = P.Preparation(n_grains=60, gravity_scale=1e4, seed=1)
+CONTINUE_STEPS = 300  # DEM steps run on from a prepared sample, to compare a fresh and a cached one
+
+
+def smoke_scene(cohesion=False):
+    return Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0, cohesion=cohesion,
+                 c0=1e5 if cohesion else None)
 
 
 def check_prepare(workdir, cohesion=False):
-    scene = Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0, cohesion=cohesion,
-                  c0=1e5 if cohesion else None)
+    scene = smoke_scene(cohesion)
     import time
     started = time.perf_counter()
     sample = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
@@ -130,13 +138,21 @@ def check_prepare(workdir, cohesion=False):
     out = {"sigma_v": sample.sigma_v, "sigma_h": sample.sigma_h, "k0": sample.lateral_ratio, "steps": sample.steps,
            "seconds": made, "bonds": sample.bonds, "from_cache": sample.from_cache, "depth": sample.depth,
            "n_grains": sample.packing.n_grains, "r_range": [sample.packing.radii.min(), sample.packing.radii.max()],
-           "names": B.engine_names()}
-    # the triaxial controller's own stress measure agrees with wall_stresses (same depth)
+           "names": B.engine_names(), "path": sample.path}
+    centres = sample.packing.centres.copy()
+    start = O.iter
+    # forces are not saved with the sample, and the (rebuilt) triaxial controller measures the
+    # stress in the steps that start at a multiple of computeStressStrainInterval: after such a
+    # step, some steps on, its measure agrees with wall_stresses (same depth)
     triax = B.find_engine(W.TriaxialStressController)
+    O.run(CONTINUE_STEPS, True)
+    while (O.iter - 1) % triax.computeStressStrainInterval:
+        O.run(1, True)
     out["triax_top"] = -triax.stress(B.WALL_IDS["ymax"])[1]
     out["triax_left"] = -triax.stress(B.WALL_IDS["xmin"])[0]
     out["ours"] = P.wall_stresses()
-    centres = sample.packing.centres.copy()
+    continued = O.iter - start
+    fresh_after = P.positions()
     started = time.perf_counter()
     again = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
     out["reload_seconds"] = time.perf_counter() - started
@@ -144,13 +160,76 @@ def check_prepare(workdir, cohesion=False):
     out["reload_same_centres"] = bool(np.array_equal(again.packing.centres, centres))
     out["reload_stresses"] = [again.sigma_v, again.sigma_h]
     out["reload_names"] = B.engine_names()
-    O.run(200, True)
+    O.run(continued, True)
     out["after_reload_step"] = P.wall_stresses()
+    out["continued_alike"] = bool(np.array_equal(P.positions(), fresh_after))
+    out["continued_moved"] = float(np.abs(P.positions() - centres).max())
     return out
 
 
 def check_prepare_cohesive(workdir):
     return check_prepare(workdir, cohesion=True)
+
+
+def _cached_file(folder):
+    import glob
+    (path,) = glob.glob(os.path.join(folder, "sample-*.yade.gz"))
+    return path
+
+
+def _prepare_logged(scene, preparation, folder):
+    lines = []
+    sample = P.prepare_sample(scene, preparation, cache_dir=folder, log=lines.append)
+    return sample, lines
+
+
+def check_cache_other_seed(workdir, source):
+    """The seed-1 sample copied under the name of seed 2, then seed 2 asked for."""
+    scene, seed2 = smoke_scene(), dataclasses.replace(SMOKE, seed=2)
+    path = os.path.join(workdir, f"sample-{P.cache_key(scene, seed2)}.yade.gz")
+    shutil.copyfile(_cached_file(source), path)
+    sample, lines = _prepare_logged(scene, seed2, workdir)
+    seed1, _ = _prepare_logged(scene, SMOKE, source)
+    again, _ = _prepare_logged(scene, seed2, workdir)
+    return {"lines": lines, "from_cache": sample.from_cache, "path": path,
+            "same_as_seed1": bool(np.array_equal(sample.packing.centres, seed1.packing.centres)),
+            "seed1_from_cache": seed1.from_cache, "again_from_cache": again.from_cache,
+            "stored_seed": json.loads(O.tags[P.SAMPLE_TAG])["inputs"]["preparation"]["seed"]}
+
+
+def check_cache_truncated(workdir, source):
+    """The sample file cut to half its length under its own name."""
+    scene = smoke_scene()
+    original = _cached_file(source)
+    path = os.path.join(workdir, os.path.basename(original))
+    with open(original, "rb") as whole, open(path, "wb") as cut:
+        data = whole.read()
+        cut.write(data[:len(data) // 2])
+    sample, lines = _prepare_logged(scene, SMOKE, workdir)
+    cached, _ = _prepare_logged(scene, SMOKE, source)
+    again, _ = _prepare_logged(scene, SMOKE, workdir)
+    return {"lines": lines, "from_cache": sample.from_cache, "path": path, "cached_from_cache": cached.from_cache,
+            "rebuilt_same": bool(np.array_equal(sample.packing.centres, cached.packing.centres)),
+            "again_from_cache": again.from_cache}
+
+
+def check_cache_pyrunner(workdir, source):
+    """The sample file with a PyRunner that creates a file: the case must not run it, O.load as is does."""
+    scene = smoke_scene()
+    marker = os.path.join(workdir, "pyrunner-ran")
+    path = os.path.join(workdir, os.path.basename(_cached_file(source)))
+    O.load(_cached_file(source))
+    O.engines = O.engines + [W.PyRunner(command=f"open({marker!r}, 'w').close()", iterPeriod=1)]
+    O.save(path)
+    sample, lines = _prepare_logged(scene, SMOKE, workdir)
+    out = {"lines": lines, "from_cache": sample.from_cache, "names": B.engine_names(), "path": path}
+    O.run(10, True)
+    out["ran_in_case"] = os.path.exists(marker)
+    O.load(path)
+    O.run(10, True)
+    out["ran_as_loaded"] = os.path.exists(marker)  # the control: the file's engines do run the command
+    out["temporary_names"] = [P._unique(path) for _ in range(2)]
+    return out
 
 
 def check_blowup(workdir):
@@ -177,5 +256,5 @@ def check_blowup(workdir):
 
 if __name__ == "__main__":
     check = globals()[f"check_{sys.argv[1]}"]
-    result = check(sys.argv[2] if len(sys.argv) > 2 else None)
+    result = check(*(sys.argv[2:] or [None]))
     print("RESULT " + json.dumps(result), flush=True)
