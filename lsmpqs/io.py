@@ -244,7 +244,7 @@ class RunFile:
                                f"expected {FORMAT!r})")
         if self._legacy and mode != "r":
             raise RunFileError(f"{self.path} was written in the earlier format {OLD_FORMAT}, which cannot be "
-                               "continued safely; start the run afresh (it can still be read)")
+                               "continued safely; start the run afresh with --overwrite (the file can still be read)")
         missing = [name for name in ROOT_ATTRS + (() if self._legacy else ("committed_steps",))
                    if name not in attrs]
         if missing:
