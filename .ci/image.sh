@@ -73,6 +73,8 @@ if [[ "${1:-}" == --inner ]]; then
   t_debootstrap=$((SECONDS - t0))
   log "timing: debootstrap $t_debootstrap s"
 
+  # a throwaway root file system: dpkg need not fsync every file it unpacks
+  echo force-unsafe-io >"$ROOT/etc/dpkg/dpkg.cfg.d/ci-unsafe-io"
   # what debian:bookworm has: the suite, its updates and security, as this machine's apt has them
   rm -f "$ROOT/etc/apt/sources.list.d/"*
   "$PY" "$REPO/.ci/image.py" sources "$SUITE" >"$ROOT/etc/apt/sources.list"
@@ -123,7 +125,9 @@ remove_root() {
   if findmnt -rno TARGET | grep -q "^$ROOT/"; then   # never reached: the mounts live in the namespace
     echo "[ci-image] still mounted under $ROOT; left in place" >&2
   else
+    t0=$SECONDS
     rm -rf --one-file-system "$ROOT" "$ROOT.debootstrap.log"
+    log "root file system $ROOT removed in $((SECONDS - t0)) s"
   fi
   exit $rc
 }
@@ -131,4 +135,4 @@ trap remove_root EXIT
 trap 'exit 143' TERM INT HUP
 t0=$SECONDS
 unshare --mount --propagation private bash "${BASH_SOURCE[0]}" --inner "$ROOT"
-log "timing: total $((SECONDS - t0)) s (root file system in $ROOT, removed)"
+log "timing: total $((SECONDS - t0)) s (load average $(cut -d' ' -f1-3 /proc/loadavg))"
