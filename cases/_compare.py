@@ -271,13 +271,14 @@ def inlet_gas(gas):
 
 def skeleton_counts(gas, skip=SKELETON_SKIP):
     """(tips, junctions) of the skeleton of ``gas`` (bool, inlet-connected) beyond ``skip`` inlet planes."""
-    from skimage.morphology import skeletonize_3d
+    from skimage.morphology import skeletonize
 
     body = gas.copy()
     body[:skip] = False
     if not body.any():
         return 0, 0
-    skeleton = skeletonize_3d(body.astype(np.uint8)) > 0
+    # Lee's thinning in 2D and 3D (skeletonize_3d until scikit-image 0.25 removed it; the 2D default is Zhang's)
+    skeleton = skeletonize(body.astype(np.uint8), method="lee") > 0
     kernel = np.ones((3,) * gas.ndim)
     neighbours = ndimage.convolve(skeleton.astype(int), kernel, mode="constant") - 1
     tips = skeleton & (neighbours == 1)

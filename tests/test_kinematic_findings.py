@@ -289,3 +289,14 @@ def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(
     assert _compare.print_ensemble_findings(three, ["a", "b", "c"]) == 2
     assert _compare.print_ensemble_findings(three[:2], ["a", "b"]) == 2   # finding 0 in 2 of 2, finding 1 a tie
     assert "[REPRODUCED in 2 of 3] finding 0" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("dim, tips", [(2, 4), (3, 6)])
+def test_skeleton_of_a_cross_of_thick_arms_has_a_tip_per_arm_and_one_junction(dim, tips):
+    # arms three nodes thick along every axis, clear of the inlet planes the count leaves out
+    body = np.zeros((21,) * dim, dtype=bool)
+    for axis in range(dim):
+        arm = [slice(9, 12)] * dim
+        arm[axis] = slice(5, 17)
+        body[tuple(arm)] = True
+    assert _compare.skeleton_counts(body) == (tips, 1)
