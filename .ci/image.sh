@@ -120,6 +120,7 @@ fi
 parent="${LSMPQS_CI_ROOTFS_DIR:-/var/tmp}"
 case "$(realpath -m "$parent")/" in "$REPO"/*) die "the root file system must not go inside the repository" ;; esac
 ROOT="$(mktemp -d "$parent/lsmpqs-ci-rootfs.XXXXXX")"
+chmod 755 "$ROOT"   # its / as in an image (mktemp's 0700 locks out apt's _apt user and any non-root step)
 remove_root() {
   local rc=$?
   if findmnt -rno TARGET | grep -q "^$ROOT/"; then   # never reached: the mounts live in the namespace
