@@ -65,9 +65,9 @@ def test_a_step_added_to_the_dockerfile_is_run_by_ci_or_refused(tmp_path):
     rc, out, err = print_steps(scratch_repo(tmp_path / "run", ["RUN apt-get install -y extra-tool"]))
     assert rc == 0, err
     assert "RUN apt-get install -y extra-tool" in out.splitlines()
-    for line in ("ADD https://example.org/x /x", "ENTRYPOINT [\"yade\"]", "USER nobody", "RUN [\"true\"]",
-                 "FROM debian:trixie", "CMD make fracture"):
-        rc, out, err = print_steps(scratch_repo(tmp_path / str(abs(hash(line))), [line]))
+    for i, line in enumerate(("ADD https://example.org/x /x", "ENTRYPOINT [\"yade\"]", "USER nobody",
+                              "RUN [\"true\"]", "FROM debian:trixie", "CMD make fracture")):
+        rc, out, err = print_steps(scratch_repo(tmp_path / f"refused{i}", [line]))
         assert rc != 0 and "[.ci/image.py]" in err and not out.strip(), (line, out, err)
 
 
