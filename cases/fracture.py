@@ -2,7 +2,8 @@
 
     yade -x cases/fracture.py                    # the report's case, 300 grains, r_min = 1 micrometre
     YADE_BATCH=cases/fracture.table:7 yade -x cases/fracture.py   # the CI smoke setting (60 grains)
-    yade-batch -j 2 cases/fracture.table cases/fracture.py        # every line of the table
+    yade-batch -L yade_bridge.nohttp --log 'runs/fracture-@.log' -l 6-9 -j 2 cases/fracture.table cases/fracture.py
+                                                 # lines 6-9 of the table, no web overview (README: all options)
     python3 cases/fracture.py                    # the same, in import mode (no network servers at all)
 
 300 grains, radii uniform in [r_min, 2 r_min], settled by gravity and compacted
@@ -52,14 +53,18 @@ from lsmpqs.scene import Scene  # noqa: E402
 from lsmpqs.settings import SolverSettings  # noqa: E402
 from yade_bridge import experiment  # noqa: E402
 from yade_bridge.coupling import CouplingSettings  # noqa: E402
-from yade_bridge.prepare import Preparation, prepare_sample  # noqa: E402
+from yade_bridge.prepare import Preparation, PreparationError, prepare_sample  # noqa: E402
 
 # The sediment and what the movable variant simulates
 scene = Scene(mobility="dem", dimension=2, gas_pressure=True, surface_tension=True, friction=True,
               cohesion=True, gravity=True, gamma=p.gamma, friction_angle=p.friction_angle, c0=p.c0,
               cohesion_radius=1e-6, young=p.young, density=p.density, gravity_vector=(0.0, -9.81))
-sample = prepare_sample(scene, Preparation(n_grains=p.n_grains, r_min=p.r_min, seed=p.seed, sigma_v=p.sigma_v),
-                        cache_dir=p.cache)
+try:
+    sample = prepare_sample(scene, Preparation(n_grains=p.n_grains, r_min=p.r_min, seed=p.seed, sigma_v=p.sigma_v),
+                            cache_dir=p.cache)
+except PreparationError as error:
+    print(f"outcome: failed ({error})")
+    sys.exit(1)
 print(f"sample: {p.n_grains} grains, sigma'_v {sample.sigma_v / 1e3:.2f} kPa, sigma'_h {sample.sigma_h / 1e3:.2f} kPa "
       f"(K0 {sample.lateral_ratio:.2f}), {sample.bonds} bonds, depth {sample.depth:.3g} m")
 
@@ -87,7 +92,9 @@ settings = SolverSettings(trapping=scene.trapping, max_time_steps=p.max_time_ste
 runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings,
                           resume=bool(p.resume))
 
-# What happened, and where the time went
-experiment.report(runs, L, p.r_min)
+# What happened, and where the time went; a run the DEM failed exits non-zero
+outcome = experiment.report(runs, L, p.r_min)
 for path in experiment.figures(runs, p.out, L, p.r_min):
     print(f"figure: {path}")
+if outcome["verdict"] == "failed":
+    sys.exit(1)

@@ -5,8 +5,11 @@ fixed grains the gas stays near the pores it was put in; with movable
 grains at r_min = 1 micrometre (gas pressure far above the 10 kPa
 confining stress) a pathway opens by grain displacement and the gas reaches
 further.  Also: the fixed variant never stepped the DEM, the run files say
-which effects were on, and two runs give identical files (issue 5, hard
-case 10).
+which effects were on, a run on the cached sample gives the same files and
+per-step numbers as the run that prepared it, a run that is stopped and
+resumed (on a sample it prepared itself) the same files again, and a DEM
+failure, in the run or in the preparation, is an outcome 'failed' with a
+non-zero exit, not a physical result.
 """
 import os
 import shutil
@@ -25,14 +28,39 @@ RESUME_LINE = 11        # the smoke setting with resume = 1
 TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
 
 
-def run_smoke(workdir, line=SMOKE_LINE, name="fracture-smoke"):
+def run_case(workdir, batch):
+    """``yade -x cases/fracture.py`` in ``workdir`` with YADE_BATCH=``batch`` (TABLE:LINE)."""
     if shutil.which("yade") is None:
         pytest.skip("yade is not installed (docker/install.sh installs it)")
-    env = dict(os.environ, YADE_BATCH=f"{REPO}/cases/fracture.table:{line}", OMP_NUM_THREADS="1")
-    done = subprocess.run(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=workdir, env=env,
+    env = dict(os.environ, YADE_BATCH=batch, OMP_NUM_THREADS="1")
+    return subprocess.run(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=workdir, env=env,
                           capture_output=True, text=True, timeout=600)
+
+
+def run_smoke(workdir, line=SMOKE_LINE, name="fracture-smoke"):
+    done = run_case(workdir, f"{REPO}/cases/fracture.table:{line}")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     return done.stdout, os.path.join(workdir, "runs", name)
+
+
+def step_rows(out):
+    """The printed per-step rows without their wall-time column."""
+    rows = []
+    for line in out.splitlines():
+        if line.startswith("[") and "]" in line:
+            head, rest = line.split("]", 1)
+            tokens = rest.split()
+            rows.append(" ".join([head] + tokens[:11] + tokens[12:]))
+    return rows
+
+
+def smoke_table(path, **columns):
+    """A one-line table (line 2) of the smoke setting with ``columns`` overridden (Python expressions)."""
+    row = {"description": "variant", "n_grains": "60", "r_min": "1e-6", "voxels_per_radius": "4", "c_start": "0.5",
+           "c_stop": "1.5", "c_step": "0.5", "max_dem_steps": "30000", "out": "'runs/variant'"}
+    row.update(columns)
+    path.write_text("  ".join(row) + "\n" + "  ".join(row.values()) + "\n")
+    return f"{path}:2"
 
 
 def assert_fields_sound(path):
@@ -80,8 +108,15 @@ def assert_same_files(first, second):
                         assert np.array_equal(a[group][key][...], b[group][key][...]), f"{name} {group}/{key}"
 
 
-def test_two_runs_give_identical_files(smoke, tmp_path):
-    assert_same_files(smoke[1], run_smoke(tmp_path)[1])
+def test_a_cached_sample_gives_the_same_steps_as_a_freshly_prepared_one(smoke, tmp_path):
+    """The fixture's run prepared its sample; this one loads it from a copy of that cache."""
+    fresh_out, fresh = smoke
+    shutil.copytree(os.path.join(os.path.dirname(fresh), "cache"), tmp_path / "runs" / "cache")
+    out, cached = run_smoke(tmp_path)
+    assert "prepare: saved" in fresh_out and "prepare: loaded" not in fresh_out, fresh_out
+    assert "prepare: loaded" in out and "prepare: saved" not in out, out
+    assert step_rows(out) == step_rows(fresh_out) and len(step_rows(out)) == 3, (out, fresh_out)
+    assert_same_files(fresh, cached)
 
 
 def test_a_stopped_run_resumes_to_the_same_files(smoke, tmp_path):
@@ -108,3 +143,28 @@ def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
     out, folder = run_smoke(tmp_path, TINY_LINE, "fracture-tiny")
     assert "outcome:" in out or "stopped at C r" in out, out
     assert_fields_sound(os.path.join(folder, "movable.h5"))
+
+
+def test_a_dem_blow_up_is_a_failed_run(smoke, tmp_path):
+    """gamma = 50 N/m: gas pressures of 25 MPa on the smoke sample (loaded from the fixture's cache)."""
+    cache = os.path.join(os.path.dirname(smoke[1]), "cache")
+    done = run_case(tmp_path, smoke_table(tmp_path / "blowup.table", gamma="50", cache=repr(cache)))
+    out = done.stdout
+    assert done.returncode != 0, out[-3000:]
+    assert "prepare: loaded" in out, out
+    assert "outcome: failed (movable grains: at C r = " in out and "DEM blow-up" in out, out
+    assert "outcome: no invasion" not in out and "Traceback" not in done.stderr, out + done.stderr[-3000:]
+    movable = os.path.join(tmp_path, "runs", "variant", "movable.h5")
+    with h5py.File(movable, "r") as run:
+        assert "DEM blow-up" in run.attrs["failure"]
+    assert_fields_sound(movable)  # the steps before the blow-up are whole
+
+
+def test_a_preparation_blow_up_names_the_setting_to_change(tmp_path):
+    """Young's modulus 100 Pa under sigma_v = 10 kPa, on 40 grains (fewer do not fit makeCloud's box)."""
+    done = run_case(tmp_path, smoke_table(tmp_path / "soft.table", n_grains="40", young="1e2"))
+    out = done.stdout
+    assert done.returncode != 0, out[-3000:]
+    assert "outcome: failed (sample preparation blew up during settling" in out, out
+    assert "raise young to at least 1e+06 Pa" in out, out
+    assert "Traceback" not in done.stderr + out, done.stderr[-3000:]

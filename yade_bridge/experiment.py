@@ -14,6 +14,7 @@ import math
 import os
 import sys
 import time
+import uuid
 
 import h5py
 import numpy as np
@@ -32,6 +33,7 @@ from .coupling import DemGrains
 from .prepare import DEMBlowUp
 
 VARIANTS = ("fixed", "movable")
+FAILURE = "failure"                 # run-file attribute: why the variant stopped without a physical result
 DEM_STATE = "movable-dem.yade.gz"   # the DEM after the movable variant's last completed step
 COMPLETED_TAG = "lsmpqs_completed"  # O.tags: steps the saved DEM state has completed
 
@@ -93,6 +95,8 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
         if done[name]:
             run_file = RunFile.open(path)
             solver = run_file.solver(settings)
+            if FAILURE in run_file.attrs:
+                del run_file.attrs[FAILURE]  # the failed step is tried again
         else:
             solver = PQSSolver(packing, voxels_per_radius, inlet=None, outlet=outlet, settings=settings,
                                gas_source=gas_source)
@@ -120,6 +124,8 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             except (PackingError, DEMBlowUp) as error:
                 log(f"stopped at C r = {curvature:g}: {error}\n"
                     f"every completed step is in the run files in {out}")
+                if isinstance(error, DEMBlowUp):
+                    movable.run_file.attrs[FAILURE] = f"at C r = {curvature:g}: {error}"
                 break
             _checkpoint(state, index + 1, models["movable"], step_m.forces)
         if index >= done["fixed"]:
@@ -153,9 +159,17 @@ def _checkpoint(state, completed, model, forces):
     Going on from what was saved, not from the state in memory, makes a run
     resumed from the file the same as one that never stopped: O.load does
     not restore everything bit for bit (interaction order, permanent forces).
+    The state is written under a name of its own and renamed, so that a stop
+    while saving leaves the previous state whole.
     """
     O.tags[COMPLETED_TAG] = str(completed)
-    O.save(state)
+    partial = f"{state[:-len('.yade.gz')]}.{os.getpid()}-{uuid.uuid4().hex}.partial.yade.gz"
+    try:
+        O.save(partial)
+        os.replace(partial, state)
+    finally:
+        if os.path.exists(partial):
+            os.remove(partial)
     O.load(state)
     model.apply(forces)
 
@@ -205,18 +219,29 @@ def report(paths, length_unit, r_min, log=print):
     """Print the effects, the time split and the outcome of both variants; returns the outcome as a dict.
 
     Read from the run files ``paths`` (by variant).  Lengths are printed in
-    ``r_min`` (m), the smallest grain radius.  Outcome: 'fracturing' when
-    the movable gas reached ``FURTHER`` beyond the fixed gas with grains
-    displaced more than ``DISPLACED`` r_min; 'capillary invasion' when gas
-    invaded but grains stayed within ``DISPLACED``; 'no invasion' otherwise.
+    ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
+    variant stopped on a DEM failure (its run file's ``failure`` attribute
+    says why; the steps before it are kept, but they are not a result);
+    otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
+    the fixed gas with grains displaced more than ``DISPLACED`` r_min;
+    'capillary invasion' when gas invaded but grains stayed within
+    ``DISPLACED``; 'no invasion' otherwise.
     """
     scale = length_unit / r_min
-    summary = {}
+    summary, failures = {}, {}
+    for name, path in paths.items():
+        with RunFile.open(path, "r") as run:
+            if FAILURE in run.attrs:
+                failures[name] = str(run.attrs[FAILURE])
     for name, path in paths.items():
         with RunFile.open(path, "r") as run:
             steps, effects = run.steps(), json.loads(run.attrs["effects"])
             start = run.packing().centres
+        log(f"{name:>7}: effects {', '.join(effects)}")
         if not len(steps["curvature"]):
+            if failures:
+                log(f"{name:>7}: no completed step")
+                continue
             raise RuntimeError(f"{path} has no completed step")
         pattern, t = _final_pattern(path), timing(path)
         displaced = float(np.linalg.norm(steps["centres"][-1] - start, axis=1).max()) * scale
@@ -224,13 +249,17 @@ def report(paths, length_unit, r_min, log=print):
                          "gas_area": pattern.volume * scale ** 2, "trapped_area": pattern.trapped_volume * scale ** 2,
                          "percolated": bool(steps["percolated"][-1]), "max_displacement": displaced,
                          "steps": len(steps["curvature"]), "time": t, "effects": effects}
-        log(f"{name:>7}: effects {', '.join(effects)}")
         log(f"{name:>7}: after {len(steps['curvature'])} steps the gas reaches {pattern.reach * scale:.1f} r_min from "
             f"where it was put, area {pattern.volume * scale ** 2:.1f} r_min^2, {pattern.branches} skeleton tips, "
             f"trapped gas {pattern.trapped_volume * scale ** 2:.2f} r_min^2; largest grain displacement "
             f"{displaced:.2f} r_min; percolated: {summary[name]['percolated']}")
         log(f"{name:>7}: time interface {t['interface']:.1f} s, forces {t['forces']:.1f} s, DEM {t['dem']:.1f} s, "
             f"I/O {t['io']:.1f} s")
+    if failures:
+        why = "; ".join(f"{name} grains: {message}" for name, message in failures.items())
+        log(f"outcome: failed ({why})")
+        summary.update(verdict="failed", failure=why)
+        return summary
     fixed, movable = summary["fixed"], summary["movable"]
     stays = fixed["reach"] < FURTHER
     further = movable["reach"] > fixed["reach"] + FURTHER
@@ -251,10 +280,13 @@ def figures(paths, out, length_unit, r_min):
     """C-Sw curves of both variants, and the gas at several steps, from the run files ``paths``.
 
     Gas red, gas cut off from its source blue; grain outlines at the start
-    black and, for the movable variant, where the grains are red.
+    black and, for the movable variant, where the grains are red.  Returns
+    the figure paths; none when a variant has no completed step.
     """
     scale = r_min / length_unit
     runs = {name: _snapshots(path) for name, path in paths.items()}
+    if not min(len(run["steps"]["curvature"]) for run in runs.values()):
+        return ()
     fig, axes = plot.figure(1, width=4.0, height=3.4)
     for name, run in runs.items():
         steps = run["steps"]
