@@ -23,14 +23,16 @@ demo: setup
 	$(PY_DEBIAN) cases/demo_drainage.py --out runs/demo
 
 # the suite under Debian's python (YADE tests in subprocesses), then the solver tests under
-# the PyPI releases (own numba cache; the kinematic case findings, pure lsmpqs physics already
-# run under Debian's python, are left out there to keep CI short); both always run, fails if
-# either fails.
+# the PyPI releases (own numba cache). Of the kinematic case findings, pure lsmpqs physics already
+# run under Debian's python and tens of minutes under the venv, the venv runs only the tests of
+# cases/_compare's measures (skeleton, crack plane, openings, ensemble: under a second), which
+# call the library APIs the cases use. Both always run; fails if either fails.
+FINDINGS_IN_VENV := skeleton or crack_plane or openings or ensemble
 test: setup-venv
 	rc=0; \
 	$(PY_DEBIAN) -m pytest || rc=$$?; \
 	NUMBA_CACHE_DIR=$(CURDIR)/.numba-cache-pypi $(VENV)/bin/python -m pytest -m "not yade" \
-		--ignore tests/test_kinematic_findings.py || rc=$$?; \
+		-k "not test_kinematic_findings or $(FINDINGS_IN_VENV)" || rc=$$?; \
 	exit $$rc
 
 # speed benchmark under Debian's python
