@@ -45,15 +45,13 @@ def pqs_stage(source, base, out, alpha, band, strides, spacing, dt, curvature, s
     expanding = curvature > 0.0
     count = band.shape[0]
     for block in prange((count + BLOCK - 1) // BLOCK):
-        gradient = np.zeros(3)
-        hessian = np.zeros((3, 3))
         for j in range(block * BLOCK, min(count, (block + 1) * BLOCK)):
             p = band[j]
             upwind_sq = 0.0
             for k in range(strides.shape[0]):
                 backward, forward = one_sided_differences(source, p, strides[k], scheme)
                 upwind_sq += godunov_term(backward, forward, expanding)
-            kappa, norm = curvature_and_gradient(source, p, strides, gradient, hessian)
+            kappa, norm = curvature_and_gradient(source, p, strides)
             kappa = min(max(kappa, -1.0), 1.0) * inv_dx
             rate = (-curvature * math.sqrt(upwind_sq) + kappa * norm) * inv_dx
             value = alpha * base[p] + (1.0 - alpha) * (source[p] + dt * rate)
@@ -63,10 +61,8 @@ def pqs_stage(source, base, out, alpha, band, strides, spacing, dt, curvature, s
 @njit(cache=True)
 def curvature_at(phi, nodes, strides, spacing):
     """Mean curvature at the given nodes (central differences, 1/length)."""
-    gradient = np.zeros(3)
-    hessian = np.zeros((3, 3))
     out = np.empty(nodes.shape[0])
     for j in range(nodes.shape[0]):
-        kappa, _ = curvature_and_gradient(phi, nodes[j], strides, gradient, hessian)
+        kappa, _ = curvature_and_gradient(phi, nodes[j], strides)
         out[j] = kappa / spacing
     return out

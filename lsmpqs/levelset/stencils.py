@@ -62,33 +62,59 @@ def godunov_term(backward, forward, speed_positive):
 
 
 @njit(cache=True, inline="always")
-def curvature_and_gradient(phi, p, strides, gradient, hessian):
+def curvature_and_gradient(phi, p, strides):
     """Mean curvature div(grad phi / |grad phi|) and |grad phi| by central differences.
 
     Both in units of one node spacing (curvature times spacing, gradient times
-    spacing per field unit).  ``gradient`` (3,) and ``hessian`` (3, 3) are
-    scratch arrays.  Where the central gradient vanishes (a kink) the
-    curvature is taken as zero.
+    spacing per field unit).  Where the central gradient vanishes (a kink) the
+    curvature is taken as zero.  The strides are unrolled for each dimension
+    (the kernels' largest share of work), with one formula for both.
     """
-    dim = strides.shape[0]
-    centre = phi[p]
-    for k in range(dim):
-        s = strides[k]
-        gradient[k] = 0.5 * (phi[p + s] - phi[p - s])
-        hessian[k, k] = phi[p + s] - 2.0 * centre + phi[p - s]
-        for m in range(k):
-            t = strides[m]
-            hessian[k, m] = 0.25 * (phi[p + s + t] - phi[p + s - t] - phi[p - s + t] + phi[p - s - t])
-            hessian[m, k] = hessian[k, m]
-    norm_sq = 0.0
-    for k in range(dim):
-        norm_sq += gradient[k] * gradient[k]
+    if strides.shape[0] == 3:
+        return _curvature_3d(phi, p, strides[0], strides[1], strides[2])
+    return _curvature_2d(phi, p, strides[0], strides[1])
+
+
+@njit(cache=True, inline="always")
+def _curvature_from_derivatives(gx, gy, gz, hxx, hyy, hzz, hxy, hxz, hyz):
+    """Curvature and |grad phi| from the central first and second derivatives (z terms zero in 2D)."""
+    norm_sq = 0.0 + gx * gx + gy * gy + gz * gz
     if norm_sq < 1e-12:
         return 0.0, math.sqrt(norm_sq)
     numerator = 0.0
-    for k in range(dim):
-        for m in range(dim):
-            numerator -= gradient[k] * gradient[m] * hessian[k, m]
-        numerator += norm_sq * hessian[k, k]
+    numerator -= gx * gx * hxx
+    numerator -= gx * gy * hxy
+    numerator -= gx * gz * hxz
+    numerator += norm_sq * hxx
+    numerator -= gy * gx * hxy
+    numerator -= gy * gy * hyy
+    numerator -= gy * gz * hyz
+    numerator += norm_sq * hyy
+    numerator -= gz * gx * hxz
+    numerator -= gz * gy * hyz
+    numerator -= gz * gz * hzz
+    numerator += norm_sq * hzz
     norm = math.sqrt(norm_sq)
     return numerator / (norm_sq * norm), norm
+
+
+@njit(cache=True, inline="always")
+def _curvature_3d(phi, p, sx, sy, sz):
+    centre = phi[p]
+    xp, xm, yp, ym, zp, zm = phi[p + sx], phi[p - sx], phi[p + sy], phi[p - sy], phi[p + sz], phi[p - sz]
+    return _curvature_from_derivatives(
+        0.5 * (xp - xm), 0.5 * (yp - ym), 0.5 * (zp - zm),
+        xp - 2.0 * centre + xm, yp - 2.0 * centre + ym, zp - 2.0 * centre + zm,
+        0.25 * (phi[p + sy + sx] - phi[p + sy - sx] - phi[p - sy + sx] + phi[p - sy - sx]),
+        0.25 * (phi[p + sz + sx] - phi[p + sz - sx] - phi[p - sz + sx] + phi[p - sz - sx]),
+        0.25 * (phi[p + sz + sy] - phi[p + sz - sy] - phi[p - sz + sy] + phi[p - sz - sy]))
+
+
+@njit(cache=True, inline="always")
+def _curvature_2d(phi, p, sx, sy):
+    centre = phi[p]
+    xp, xm, yp, ym = phi[p + sx], phi[p - sx], phi[p + sy], phi[p - sy]
+    return _curvature_from_derivatives(
+        0.5 * (xp - xm), 0.5 * (yp - ym), 0.0,
+        xp - 2.0 * centre + xm, yp - 2.0 * centre + ym, 0.0,
+        0.25 * (phi[p + sy + sx] - phi[p + sy - sx] - phi[p - sy + sx] + phi[p - sy - sx]), 0.0, 0.0)
