@@ -18,7 +18,6 @@ import os
 import sys
 import xml.etree.ElementTree as ElementTree
 
-import numpy as np
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkLookupTable
 from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPlane
@@ -224,8 +223,8 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
     annotations.SetBackground(1, 1, 1)
     names = ("grain (grid nodes)",) + PHASES[1:]
     _legend(annotations, names, PHASE_COLOURS, (0.8 * size[0], 0.75 * size[1]), 26)
-    annotations.AddViewProp(_bar(moved, "grain displacement since the start (length unit of the packing)", (0.1, 0.0), (0.55, 0.11),
-                                 horizontal=True))
+    annotations.AddViewProp(_bar(moved, "grain displacement since the start (length unit of the packing)",
+                                 (0.1, 0.0), (0.55, 0.11), horizontal=True))
     title = vtkTextActor()
     title.SetInput(f"step {int(_field(gas, 'step'))}:  C = {_field(gas, 'curvature'):.2f} (the ParaView time),  "
                    f"Sw = {_field(gas, 'water_saturation'):.3f};  black line: phi = 0;  gas enters at the left")
