@@ -74,6 +74,9 @@ else
   installed_from_repo "$PY_DEBIAN" || die "editable install into $PY_DEBIAN did not take effect"
 fi
 
+# --- numba's kernels compiled once here, so that no user's first run waits for them
+(cd / && OMP_NUM_THREADS=1 "$PY_DEBIAN" -m lsmpqs.warmup) | sed 's/^/[install.sh] /'
+
 # --- 3. optional: venv with current PyPI releases, made by a Python other than Debian's
 [[ -n "$VENV_DIR" ]] || exit 0
 [[ "$VENV_DIR" == /* ]] || VENV_DIR="$PWD/$VENV_DIR"
@@ -114,6 +117,8 @@ else
   echo "$want" >"$STAMP"
   log "venv $VENV_DIR: ready in $((SECONDS - t0)) s"
 fi
+(cd / && NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$REPO/.numba-cache-pypi}" OMP_NUM_THREADS=1 \
+   "$VENV_DIR/bin/python" -m lsmpqs.warmup) | sed 's/^/[install.sh] venv: /'
 
 # --- versions in the venv (metadata only, no imports)
 "$VENV_DIR/bin/python" - <<'EOF'
