@@ -1,4 +1,4 @@
-"""Accuracy against cost: what each solver setting buys (issue 5).
+"""Accuracy against cost: what each solver setting buys.
 
 One knob at a time around a default, on three problems with known or
 reference answers, measuring for each setting the error, the wall time, the

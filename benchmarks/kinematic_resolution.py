@@ -1,4 +1,4 @@
-"""What refining the grid does to the kinematic findings, and what it costs (issue 3).
+"""What refining the grid does to the kinematic findings, and what it costs.
 
 The 3D random-pack case (``cases/kinematic_rcp3d.py``) runs at 5 voxels per
 radius, where C = 1/spacing = 5 lies inside its schedule: from there on the

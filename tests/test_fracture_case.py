@@ -64,7 +64,7 @@ def smoke_table(path, **columns):
 
 
 def assert_fields_sound(path):
-    """Hard case 4 (DEM side): after grains moved, phi finite, no gas in grains, Sw in [0, 1], positions finite."""
+    """After grains moved by the DEM: phi finite, no gas in grains, Sw in [0, 1], positions finite."""
     with h5py.File(path, "r") as run:
         phi, psi = run["fields/phi"][...], run["fields/psi"][...]
         assert np.isfinite(phi).all() and np.isfinite(run["steps/centres"][...]).all()
@@ -135,7 +135,7 @@ def test_a_stopped_run_resumes_to_the_same_files(smoke, tmp_path):
 
 
 def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
-    """Hard case 8: at r_min = 0.1 micrometre the gas pressure is 250-750 kPa against 10 kPa.
+    """At r_min = 0.1 micrometre the gas pressure is 250-750 kPa against 10 kPa.
 
     The run either completes or stops with a clear message (a grain leaving the
     flow domain, a DEM blow-up), keeping every completed step; nothing is NaN.

@@ -1,4 +1,4 @@
-"""Hard case 4 of issue 5: grains moved across the interface keep the fields sound.
+"""Grains moved across the interface keep the fields sound.
 
 After every kinematic step (the DEM version is checked on the fracture
 case's run files in test_fracture_case.py): phi finite, no gas inside a

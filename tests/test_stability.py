@@ -1,4 +1,4 @@
-"""Hard cases for the solver (issue 5): contacts, unresolved throats, curvature jumps, long runs,
+"""Hard cases for the solver: contacts, unresolved throats, curvature jumps, long runs,
 trapped volumes, creeping menisci and degenerate input.
 
 Every test states the reason for its tolerance.  Cases the solver fails today
