@@ -11,6 +11,7 @@ stages, the parallel kernel) is timed from the final state on one thread
 and on all of numba's threads, and their ratio printed.
 
     python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D]
+    python3 benchmarks/speed.py --kernel      # the time-step kernel alone, ns per node and stage
 """
 import argparse
 import time
@@ -19,6 +20,7 @@ import numba
 import numpy as np
 
 from lsmpqs import Packing, PQSSolver, SolverSettings
+from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage
 from lsmpqs.packing import random_packing
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -26,6 +28,8 @@ parser.add_argument("--quick", action="store_true", help="coarser grids, for a s
 parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
 parser.add_argument("--compare", action="store_true", help="also run without the morphological start")
 parser.add_argument("--only", choices=("3D", "2D"), help="run one of the two packings")
+parser.add_argument("--kernel", action="store_true",
+                    help="only time one Runge-Kutta stage on every node of a 90^3 field (ns per node), and stop")
 args = parser.parse_args()
 
 def open_disk_packing():
@@ -69,6 +73,29 @@ def time_step_seconds(solver, curvature, thread_counts, repeats=20):
     solver.restore(state)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return seconds, band.shape[0]
+
+
+def kernel_nanoseconds(scheme, n=90, repeats=10):
+    """CPU nanoseconds per node of one ``pqs_stage`` on every node of a perturbed n^3 sphere field."""
+    layout = PaddedLayout((n, n, n))
+    x = np.linspace(-1.0, 1.0, n)
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    phi = layout.pad(np.sqrt(X ** 2 + Y ** 2 + Z ** 2) - 0.5 + 0.05 * np.sin(7 * X) * np.cos(5 * Y)).ravel()
+    out = phi.copy()
+    free = np.full(phi.size, np.inf)
+    stage = (phi, phi, out, 0.5, layout.interior_index, layout.strides, 2.0 / n, 1e-4, 4.0, SCHEMES[scheme], -free, free)
+    pqs_stage(*stage)  # compiled and warm
+    started = time.process_time()
+    for _ in range(repeats):
+        pqs_stage(*stage)
+    return 1e9 * (time.process_time() - started) / repeats / layout.interior_index.size
+
+
+if args.kernel:
+    for scheme in SCHEMES:
+        print(f"pqs_stage, {scheme}, 90^3 nodes, {numba.get_num_threads()} thread(s): "
+              f"{kernel_nanoseconds(scheme):.0f} ns per node and stage", flush=True)
+    raise SystemExit
 
 
 print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
