@@ -76,7 +76,7 @@ def _parser():
                            help="kinematic: centres stay at least RF (r_i + r_j) apart (default 0.8)")
     drain_cmd.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
                            help="kinematic: space a grain leaves fills with the fluid that touched it there "
-                                "(default) or with water (README, the kinematic cases)")
+                                "(default) or with water (docs/kinematic_cases.md)")
     drain_cmd.add_argument("--gamma", type=float, default=1.0,
                            help="interfacial tension for the stored forces (default 1: forces in units of gamma)")
     drain_cmd.add_argument("--resume", action="store_true",

@@ -251,7 +251,7 @@ class PQSSolver:
             gas and grain is water that was not there before, and gas
             enclosing it traps it at the next check.
 
-        Neither conserves water (README, the kinematic cases: the choice
+        Neither conserves water (docs/kinematic_cases.md: the choice
         decides the wetter end in 2D, not in 3D).
         """
         if vacated_space not in VACATED_SPACE:
