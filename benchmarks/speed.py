@@ -12,16 +12,23 @@ and on all of numba's threads, and their ratio printed.
 
     python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D]
     python3 benchmarks/speed.py --kernel      # the time-step kernel alone, ns per node and stage
+    python3 benchmarks/speed.py --throats     # 2D and 3D throats drained to their entry, CPU seconds
 """
 import argparse
+import os
+import sys
 import time
 
 import numba
 import numpy as np
 
-from lsmpqs import Packing, PQSSolver, SolverSettings
-from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage
-from lsmpqs.packing import random_packing
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))  # the throat geometries
+
+from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
+from lsmpqs.packing import random_packing  # noqa: E402
+from geometries import throat_2d  # noqa: E402
+from msp import three_sphere_throat  # noqa: E402
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
@@ -30,6 +37,8 @@ parser.add_argument("--compare", action="store_true", help="also run without the
 parser.add_argument("--only", choices=("3D", "2D"), help="run one of the two packings")
 parser.add_argument("--kernel", action="store_true",
                     help="only time one Runge-Kutta stage on every node of a 90^3 field (ns per node), and stop")
+parser.add_argument("--throats", action="store_true",
+                    help="only drain the 2D two-disk and 3D three-sphere throats to their entry (CPU s), and stop")
 args = parser.parse_args()
 
 def open_disk_packing():
@@ -89,6 +98,29 @@ def kernel_nanoseconds(scheme, n=90, repeats=10):
     for _ in range(repeats):
         pqs_stage(*stage)
     return 1e9 * (time.process_time() - started) / repeats / layout.interior_index.size
+
+
+def drain_to_entry(packing, voxels, schedule):
+    """CPU seconds, time steps and the first percolating curvature of a staircase stopped at the entry."""
+    solver = PQSSolver(packing, voxels, settings=SolverSettings(max_time_steps=args.max_time_steps))
+    started, steps = time.process_time(), 0
+    for curvature in schedule:
+        record = solver.equilibrate(curvature)
+        steps += record.time_steps
+        if record.percolated:
+            return time.process_time() - started, steps, record.curvature
+    return time.process_time() - started, steps, None
+
+
+if args.throats:
+    for name, packing, voxels, schedule in (
+            ("2D two-disk throat, half-gap 0.3 R, 16 voxels per radius, C R 2.5:4.2:0.02",
+             throat_2d(1.0, 1.0, half_gap=0.3), 16, curvature_schedule(2.5, 4.2, 0.02, +1)),
+            ("3D three-sphere throat, gap 0.2 R, 16 voxels per radius, C R 5.0:7.6:0.05",
+             three_sphere_throat(1.0, 0.2, 16), 16, curvature_schedule(5.0, 7.6, 0.05, +1))):
+        seconds, steps, entry = drain_to_entry(packing, voxels, schedule)
+        print(f"{name}: {seconds:.1f} CPU s, {steps} time steps, entry step C R = {entry:.2f}", flush=True)
+    raise SystemExit
 
 
 if args.kernel:
