@@ -1,27 +1,9 @@
 """A yade-batch job (run under yade -x): prints the TCP sockets its yade-batch and itself listen on."""
 import os
+import sys
 
-
-def listening(pid):
-    """(address, port) of the sockets in LISTEN state that process ``pid`` holds (from /proc)."""
-    inodes = set()
-    for fd in os.listdir(f"/proc/{pid}/fd"):
-        try:
-            target = os.readlink(f"/proc/{pid}/fd/{fd}")
-        except OSError:
-            continue
-        if target.startswith("socket:["):
-            inodes.add(target[8:-1])
-    found = set()
-    for table in ("tcp", "tcp6"):
-        with open(f"/proc/{pid}/net/{table}") as f:
-            next(f)
-            for line in f:
-                fields = line.split()
-                if fields[3] == "0A" and fields[9] in inodes:  # 0A = LISTEN
-                    address, port = fields[1].split(":")
-                    found.add((address, int(port, 16)))
-    return sorted(found)
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # yade -x: the script is argv[0]
+from sockets import listening  # noqa: E402
 
 
 def batch_pid():

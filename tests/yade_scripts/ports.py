@@ -2,26 +2,13 @@
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # yade -x: the script is argv[0]
+from sockets import listening  # noqa: E402
+
 
 def listening_ports():
-    """Ports in LISTEN state owned by this process (from /proc, no ss needed)."""
-    inodes = set()
-    for fd in os.listdir("/proc/self/fd"):
-        try:
-            target = os.readlink(f"/proc/self/fd/{fd}")
-        except OSError:
-            continue
-        if target.startswith("socket:["):
-            inodes.add(target[8:-1])
-    ports = set()
-    for table in ("/proc/self/net/tcp", "/proc/self/net/tcp6"):
-        with open(table) as f:
-            next(f)
-            for line in f:
-                fields = line.split()
-                if fields[3] == "0A" and fields[9] in inodes:  # 0A = LISTEN
-                    ports.add(int(fields[1].split(":")[1], 16))
-    return sorted(ports)
+    """Ports in LISTEN state owned by this process."""
+    return sorted({port for _, port in listening("self")})
 
 
 print("PORTS_AT_START", listening_ports(), flush=True)
