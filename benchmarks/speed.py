@@ -47,13 +47,6 @@ def open_disk_packing():
     return Packing(jammed.centres, 0.85 * jammed.radii, jammed.box)
 
 
-CASES = [
-    # name, packing, voxels per radius, curvatures (1/radius)
-    ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
-    ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
-]
-
-
 def run(packing, voxels, schedule, morphological_start):
     settings = SolverSettings(max_time_steps=args.max_time_steps, morphological_start=morphological_start)
     solver = PQSSolver(packing, voxels, settings=settings)
@@ -129,6 +122,12 @@ if args.kernel:
               f"{kernel_nanoseconds(scheme):.0f} ns per node and stage", flush=True)
     raise SystemExit
 
+
+CASES = [
+    # name, packing, voxels per radius, curvatures (1/radius)
+    ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
+    ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
+]
 
 print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
       f"{'reinit':>7} {'connect':>7} {'ns/update':>9}  converged")
