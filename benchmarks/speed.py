@@ -1,21 +1,24 @@
 """Speed of the fixed-grain solver on the two reference packings of the issue.
 
 For a 3D random pack of 100 spheres at 10 voxels per radius and a 2D pack of
-300 disks, drain through a few curvature steps and print, per step: time
+300 disks (and, with ``--only 3D-1000``, a 3D pack of 1000 spheres at 6
+voxels per radius from C 2 to 5 by 0.25, the size a 3D coupled case needs),
+drain through a few curvature steps and print, per step: time
 steps, wall time, its split into level-set time, reinitialisation and
-connectivity, and nanoseconds per node update (one node, one Runge-Kutta
-stage).  With ``--compare`` the solver also runs without its morphological
+connectivity, nanoseconds per node update (one node, one Runge-Kutta
+stage) and the process's peak resident memory so far, in MiB, and above what it held before the solver was built, in bytes per padded grid node.  With ``--compare`` the solver also runs without its morphological
 start on the same packing in the same process, and the wall-time ratio of
 the two is printed.  After each packing, the time step (both Runge-Kutta
 stages, the parallel kernel) is timed from the final state on one thread
 and on all of numba's threads, and their ratio printed.
 
-    python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D]
+    python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D|3D-1000]
     python3 benchmarks/speed.py --kernel      # the time-step kernel alone, ns per node and stage
     python3 benchmarks/speed.py --throats     # 2D and 3D throats drained to their entry, CPU seconds
 """
 import argparse
 import os
+import resource
 import sys
 import time
 
@@ -34,7 +37,8 @@ parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
 parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
 parser.add_argument("--compare", action="store_true", help="also run without the morphological start")
-parser.add_argument("--only", choices=("3D", "2D"), help="run one of the two packings")
+parser.add_argument("--only", choices=("3D", "2D", "3D-1000"),
+                    help="run one packing (3D-1000 runs only when asked for)")
 parser.add_argument("--kernel", action="store_true",
                     help="only time one Runge-Kutta stage on every node of a 90^3 field (ns per node), and stop")
 parser.add_argument("--throats", action="store_true",
@@ -47,12 +51,27 @@ def open_disk_packing():
     return Packing(jammed.centres, 0.85 * jammed.radii, jammed.box)
 
 
-def run(packing, voxels, schedule, morphological_start):
+def run(name, packing, voxels, schedule, morphological_start):
+    """Drain on ``schedule``, printing each step as it ends; returns the solver and the wall seconds."""
     settings = SolverSettings(max_time_steps=args.max_time_steps, morphological_start=morphological_start)
+    before = peak_rss_bytes()  # the interpreter, numpy, numba's kernels
     solver = PQSSolver(packing, voxels, settings=settings)
     started = time.perf_counter()
-    records = [solver.equilibrate(c) for c in schedule]
-    return solver, records, time.perf_counter() - started
+    padded_nodes = np.prod(solver.layout.padded_shape)
+    for curvature in schedule:
+        r = solver.equilibrate(curvature)
+        ns = 1e9 * r.levelset_seconds / max(r.node_updates, 1)
+        rss = peak_rss_bytes()
+        print(f"{name:<18} {'morph' if morphological_start else 'march':<7} {r.curvature:5.2f} "
+              f"{r.water_saturation:6.3f} {r.time_steps:7d} {r.wall_seconds:7.2f} {r.levelset_seconds:8.2f} "
+              f"{r.reinit_seconds:7.2f} {r.connectivity_seconds:7.2f} {ns:9.1f} {rss / 2 ** 20:8.0f} "
+              f"{(rss - before) / padded_nodes:6.0f}  {r.converged}", flush=True)
+    return solver, time.perf_counter() - started
+
+
+def peak_rss_bytes():
+    """Peak resident memory of this process so far (Linux reports ru_maxrss in KiB)."""
+    return 1024 * resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 
 def time_step_seconds(solver, curvature, thread_counts, repeats=20):
@@ -123,26 +142,25 @@ if args.kernel:
     raise SystemExit
 
 
-CASES = [
-    # name, packing, voxels per radius, curvatures (1/radius)
-    ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
-    ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
-]
+if args.only == "3D-1000":
+    CASES = [("3D-1000 spheres", random_packing(1000, 3, seed=1), 4 if args.quick else 6,
+              list(curvature_schedule(2.0, 5.0, 0.25, +1)))]
+else:
+    CASES = [
+        # name, packing, voxels per radius, curvatures (1/radius)
+        ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
+        ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
+    ]
+
 
 print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
-      f"{'reinit':>7} {'connect':>7} {'ns/update':>9}  converged")
+      f"{'reinit':>7} {'connect':>7} {'ns/update':>9} {'peak MiB':>8} {'B/node':>6}  converged")
 for name, packing, voxels, schedule in CASES:
     if args.only and not name.startswith(args.only):
         continue
     totals = {}
     for start in (True, False) if args.compare else (True,):
-        solver, records, total = run(packing, voxels, schedule, start)
-        totals[start] = total
-        for r in records:
-            ns = 1e9 * r.levelset_seconds / max(r.node_updates, 1)
-            print(f"{name:<18} {'morph' if start else 'march':<7} {r.curvature:5.2f} {r.water_saturation:6.3f} "
-                  f"{r.time_steps:7d} {r.wall_seconds:7.2f} {r.levelset_seconds:8.2f} {r.reinit_seconds:7.2f} "
-                  f"{r.connectivity_seconds:7.2f} {ns:9.1f}  {r.converged}", flush=True)
+        solver, totals[start] = run(name, packing, voxels, schedule, start)
     print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
           f"{totals[True]:.1f} s", flush=True)
     threads = numba.config.NUMBA_NUM_THREADS
