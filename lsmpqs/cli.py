@@ -14,6 +14,7 @@ Examples
 import argparse
 import hashlib
 import json
+import logging
 import math
 import os
 import sys
@@ -88,7 +89,7 @@ def _parser():
     drain_cmd.add_argument("--speed-tolerance", type=float, default=SolverSettings.speed_tolerance,
                            help="interface at rest below this fraction of the driving speed")
     drain_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
-    drain_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_output_options(drain_cmd)
 
     imbibe_cmd = commands.add_parser("imbibe", help="imbibition from the end of a drainage run")
     imbibe_cmd.add_argument("run", help="drainage run file to start from")
@@ -96,7 +97,7 @@ def _parser():
     imbibe_cmd.add_argument("--out", help="run file to write (default RUN-imbibition.h5)")
     imbibe_cmd.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     imbibe_cmd.add_argument("--field-stride", type=int, default=1, help="store phi every N steps")
-    imbibe_cmd.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_output_options(imbibe_cmd)
 
     paraview_cmd = commands.add_parser("paraview", help="ParaView files (.vti, .vtu, .pvd) of a run file")
     paraview_cmd.add_argument("run", help="run file to export")
@@ -104,8 +105,25 @@ def _parser():
     return parser
 
 
+def _add_output_options(command):
+    command.add_argument("--quiet", action="store_true", help="no progress lines")
+    command.add_argument("--progress", action="store_true",
+                         help="a heartbeat line every 30 s of a long step even when stderr is not a terminal "
+                              "(on a terminal it is on unless --quiet)")
+    command.add_argument("-v", "--verbose", action="store_true",
+                         help="the solver's debug log: every steady-state check of every step")
+
+
+def _progress(args):
+    """(progress lines, heartbeat): the heartbeat follows the terminal unless --progress or --quiet."""
+    if args.quiet and args.progress:
+        raise ValueError("--quiet turns progress lines off and --progress on: give one of them")
+    return not args.quiet, (True if args.progress else None)
+
+
 def _drain(args):
     _check_options(args)
+    progress, heartbeat = _progress(args)
     schedule = _schedule(args.curvature, +1)
     grains = _grain_model(args)
     settings = SolverSettings(trapping=not args.no_trapping, scheme=args.scheme,
@@ -119,11 +137,11 @@ def _drain(args):
     if os.path.exists(args.out):
         if args.resume:
             _check_resumable(args, packing, schedule, settings, grains)
-            return resume(args.out, progress=not args.quiet)
+            return resume(args.out, progress, heartbeat)
         _refuse_existing(args.out, args.overwrite, "--resume to continue it, ")
     return drain(packing, schedule, args.voxels_per_radius, out=args.out, inlet=args.inlet, outlet=args.outlet,
-                 settings=settings, progress=not args.quiet, field_stride=args.field_stride,
-                 grains=grains, max_memory=args.max_memory)
+                 settings=settings, progress=progress, heartbeat=heartbeat,
+                 field_stride=args.field_stride, grains=grains, max_memory=args.max_memory)
 
 
 def _check_options(args):
@@ -254,6 +272,7 @@ def _corners(box):
 
 
 def _imbibe(args):
+    progress, heartbeat = _progress(args)
     _check_out(args.out)
     _check_stride(args.field_stride)
     schedule = _schedule(args.curvature, -1)
@@ -262,7 +281,7 @@ def _imbibe(args):
         raise ValueError(f"--out {out} is the drainage run imbibition starts from; give another --out")
     if os.path.exists(out):
         _refuse_existing(out, args.overwrite)
-    return imbibe(args.run, schedule, out, progress=not args.quiet, field_stride=args.field_stride)
+    return imbibe(args.run, schedule, out, progress=progress, field_stride=args.field_stride, heartbeat=heartbeat)
 
 
 def _run_file_out(args):
@@ -305,6 +324,13 @@ def _paraview(args):
     return 0
 
 
+class _StderrHandler(logging.Handler):
+    """The solver's log on whatever sys.stderr is when a record comes (-v)."""
+
+    def emit(self, record):
+        print(f"{record.name}: {record.getMessage()}", file=sys.stderr)
+
+
 def _join_negative_values(argv):
     """Let '--box -1,0,1,1' mean '--box=-1,0,1,1' (argparse takes '-1,...' for an option)."""
     joined, pending = [], None
@@ -323,6 +349,10 @@ def main(argv=None):
     args = _parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     if args.command == "paraview":
         return _paraview(args)
+    logger = logging.getLogger("lsmpqs")
+    if args.verbose and not any(isinstance(h, _StderrHandler) for h in logger.handlers):
+        logger.addHandler(_StderrHandler())
+        logger.setLevel(logging.DEBUG)
     try:
         _, records = _drain(args) if args.command == "drain" else _imbibe(args)
     except (PackingError, RunFileError, ValueError, OSError) as error:

@@ -152,6 +152,7 @@ class PQSSolver:
             phi = np.minimum(phi, initial_gas)
         self._install(np.maximum(np.maximum(phi, self.psi), self.layout.interior(self._water_reservoir)))
         self.last_curvature = -np.inf
+        self.heartbeat = None  # a progress.Heartbeat, told how each long step goes
         from .resolution import check_resolution
         check_resolution(self)  # warns of throats narrower than two spacings and of closed reservoir faces
         if self.settings.trapping:
@@ -459,6 +460,8 @@ class PQSSolver:
         saturation = self.water_saturation()
         steps, updates, converged, moved = 0, 0, False, np.inf
         max_steps = s.max_time_steps or int(TIME_STEPS_PER_VOXEL2 * self.voxels_per_radius ** 2)
+        if self.heartbeat is not None:
+            self.heartbeat.start(curvature, max_steps)
         while steps < max_steps:
             tick = time.perf_counter()
             for _ in range(interval):
@@ -482,6 +485,8 @@ class PQSSolver:
             LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| error grown %.3g, "
                       "dSw %.3g%s", curvature, steps, moved if measured else np.nan, threshold, drift,
                       gradient_growth, change, ", new trapping" if relocked else "")
+            if self.heartbeat is not None:
+                self.heartbeat.beat(steps, saturation, moved if measured else np.nan, threshold)
             if measured and moved < threshold and change < s.saturation_tolerance:
                 converged = True
                 break

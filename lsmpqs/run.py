@@ -9,10 +9,12 @@ from .grains import FixedGrains
 from .io import RunFile, RunFileError
 from .memory import check_memory
 from .pqs import PQSSolver
+from .progress import Heartbeat, wanted
 from .resolution import check_schedule
 
 
-def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None, grains=None):
+def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None, grains=None,
+                 heartbeat=None):
     """Equilibrate ``solver`` at each curvature of ``schedule`` in turn, letting the grains respond.
 
     Parameters
@@ -28,6 +30,9 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     grains : grain model, optional
         ``FixedGrains`` (default), ``KinematicGrains``, or any object with the
         same ``settle`` method (see ``lsmpqs.grains``).
+    heartbeat : bool, optional
+        Also print a line every half minute of a long step (``lsmpqs.progress``).
+        Default: when ``progress`` is on and stderr is a terminal.
 
     Returns
     -------
@@ -36,6 +41,8 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     grains = grains or FixedGrains()
     check_schedule(solver, schedule)  # warns of curvatures above 1/spacing, where no meniscus can rest
     total = total or first_index + len(schedule)
+    if progress and wanted(heartbeat):
+        solver.heartbeat = Heartbeat()
     records = []
     started = time.perf_counter()
     for offset, curvature in enumerate(schedule):
@@ -54,7 +61,7 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
 
 
 def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+", settings=None,
-          progress=True, field_stride=1, grains=None, initial_gas=None, max_memory=None):
+          progress=True, field_stride=1, grains=None, initial_gas=None, max_memory=None, heartbeat=None):
     """Primary drainage of ``packing`` through ``schedule`` (rising curvatures).
 
     ``grains`` is the grain model (default fixed grains, see ``lsmpqs.grains``);
@@ -62,7 +69,7 @@ def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+
     first (``memory.check_memory``, against ``max_memory`` bytes or the
     memory available), and a box without pore space is refused, both before
     ``out`` is created.  Returns the solver at the end state and the list of
-    StepRecord.
+    StepRecord.  ``progress`` and ``heartbeat`` as for ``run_schedule``.
     """
     check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
@@ -70,15 +77,15 @@ def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+
     check_pore_space(solver)
     run_file = RunFile.create(out, solver, "drainage", schedule, field_stride, grains) if out else None
     try:
-        records = run_schedule(solver, schedule, run_file, progress, grains=grains)
+        records = run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
         if run_file is not None:
             run_file.close()
     return solver, records
 
 
-def resume(path, progress=True):
-    """Continue an interrupted run file from its last complete step."""
+def resume(path, progress=True, heartbeat=None):
+    """Continue an interrupted run file from its last complete step (``progress``, ``heartbeat``: ``run_schedule``)."""
     with RunFile.open(path) as run_file:
         done = run_file.completed_steps
         schedule = run_file.schedule
@@ -88,12 +95,14 @@ def resume(path, progress=True):
             return run_file.solver(), []
         solver = run_file.solver()
         records = run_schedule(solver, schedule[done:], run_file, progress, first_index=done, total=len(schedule),
-                               grains=run_file.grains())
+                               grains=run_file.grains(), heartbeat=heartbeat)
     return solver, records
 
 
-def imbibe(source, schedule, out, progress=True, field_stride=1):
+def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None):
     """Imbibition (falling curvatures) from the last state of the run file ``source``.
+
+    ``progress`` and ``heartbeat`` as for ``run_schedule``.
 
     Raises
     ------
@@ -117,7 +126,7 @@ def imbibe(source, schedule, out, progress=True, field_stride=1):
     grains = FixedGrains(drainage_grains.gamma, drainage_grains.contact_angle)  # grains rest where drainage left them
     run_file = RunFile.create(out, solver, "imbibition", schedule, field_stride, grains)
     try:
-        records = run_schedule(solver, schedule, run_file, progress, grains=grains)
+        records = run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
         run_file.close()
     return solver, records
