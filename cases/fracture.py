@@ -16,8 +16,10 @@ variant is plain lsmpqs, the movable one couples lsmpqs and the DEM
 ``flow_radius_factor`` of its radius: touching disks close every 2D pore, and
 the gap stands for the pore connectivity a 2D layer lacks.
 
-Writes to ``out``: fixed.h5 and movable.h5 (run files), capillary_curves.png,
-gas_configurations.png, and prints a per-step table, the outcome and the time split.
+Writes to ``out``: fixed.h5 and movable.h5 (run files), pc_sw.csv (Pc in Pa against Sw),
+paraview/fixed and paraview/movable (time value Pc in Pa), the figures
+capillary_curves and gas_configurations (.png and .pdf), and prints a
+per-step table, the outcome and the time split.
 """
 import inspect
 import os
@@ -40,6 +42,7 @@ readParamsFromTable(
     voxels_per_radius=6, flow_radius_factor=0.85,
     unbalanced_tolerance=0.01, move_tolerance=0.02, max_rounds=3, max_dem_steps=60000, max_time_steps=4000,
     out="runs/fracture", cache="runs/cache", resume=0,
+    progress="auto",   # heartbeat and DEM rounds as they go: auto (on a terminal), on, off
 )
 from yade.params import table as p  # noqa: E402
 
@@ -48,6 +51,7 @@ import numpy as np  # noqa: E402
 from lsmpqs import Packing  # noqa: E402
 from lsmpqs.grid import Grid  # noqa: E402
 from lsmpqs.injection import pore_injection  # noqa: E402
+from lsmpqs.outputs import write_case_outputs  # noqa: E402
 from lsmpqs.pqs import curvature_schedule  # noqa: E402
 from lsmpqs.scene import Scene  # noqa: E402
 from lsmpqs.settings import SolverSettings  # noqa: E402
@@ -89,12 +93,17 @@ coupling = CouplingSettings(unbalanced_tolerance=p.unbalanced_tolerance, move_to
                             max_rounds=p.max_rounds, max_dem_steps=p.max_dem_steps)
 # an interface still creeping after max_time_steps is recorded as not converged (run files' /steps/converged)
 settings = SolverSettings(trapping=scene.trapping, max_time_steps=p.max_time_steps)
+progress = {"auto": None, "on": True, "off": False}.get(p.progress)
+if p.progress not in ("auto", "on", "off"):
+    raise ValueError(f"progress must be auto, on or off, got {p.progress!r}")
 runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings,
-                          resume=bool(p.resume))
+                          resume=bool(p.resume), progress=progress)
 
 # What happened, and where the time went; a run the DEM failed exits non-zero
 outcome = experiment.report(runs, L, p.r_min)
 for path in experiment.figures(runs, p.out, L, p.r_min):
     print(f"figure: {path}")
+for path in write_case_outputs(runs, p.out, L, scene.gamma):
+    print(f"written: {path}")
 if outcome["verdict"] == "failed":
     sys.exit(1)

@@ -69,6 +69,7 @@ parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbou
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
+_compare.add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
@@ -91,7 +92,7 @@ print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defe
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, [k0],
                                         args.rigid_fraction, settings=settings, reuse=args.reuse,
-                                        vacated_space=args.vacated_space)
+                                        vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
 _compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1]
 _compare.print_table(runs, "hcp with one defect sphere")

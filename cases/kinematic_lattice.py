@@ -33,6 +33,7 @@ parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
+_compare.add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
@@ -57,7 +58,7 @@ print(f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M
 settings = SolverSettings(max_time_steps=args.max_time_steps)
 runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, args.k0, args.rigid_fraction,
                                         settings=settings, reuse=args.reuse,
-                                        vacated_space=args.vacated_space)
+                                        vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
 _compare.add_shape_measures(runs)
 fixed, movable = runs[0], runs[1:]
 _compare.print_table(runs, "triangular lattice with one offset disk")

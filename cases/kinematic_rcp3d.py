@@ -51,6 +51,7 @@ parser.add_argument("--solid-fraction", type=float, default=0.6)
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4 0.8; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
+_compare.add_units_arguments(parser)
 _compare.add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int,
@@ -129,7 +130,7 @@ for seed in args.seeds:
     # Drainage with fixed grains, then movable grains for each k0
     runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, args.rigid_fraction,
                                             settings=settings, reuse=args.reuse,
-                                            vacated_space=args.vacated_space)
+                                            vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
     _compare.add_shape_measures(runs)
     _compare.print_table(runs, f"3D random close pack, seed {seed}")
     findings = findings_of(runs[0], runs[1:])

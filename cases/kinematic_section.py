@@ -50,6 +50,7 @@ parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
+_compare.add_units_arguments(parser)
 _compare.add_seeds_argument(parser, default=7)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
@@ -79,7 +80,7 @@ for seed in args.seeds:
     # Drainage with fixed grains, then movable grains for each k0
     runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), out, args.k0,
                                             args.rigid_fraction, settings=settings, reuse=args.reuse,
-                                            vacated_space=args.vacated_space)
+                                            vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
     _compare.add_shape_measures(runs)
     _compare.print_table(runs, f"2D section of a random close pack, three disks removed at the inlet, seed {seed}")
 

@@ -23,7 +23,6 @@ pytestmark = pytest.mark.yade
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table
-TINY_LINE = 9           # the smoke setting at r_min = 0.1 micrometre
 RESUME_LINE = 11        # the smoke setting with resume = 1
 TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
 
@@ -139,9 +138,15 @@ def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
 
     The run either completes or stops with a clear message (a grain leaving the
     flow domain, a DEM blow-up), keeping every completed step; nothing is NaN.
+    Run with ``progress = 'on'``: each DEM round prints as it ends, before its step's row.
     """
-    out, folder = run_smoke(tmp_path, TINY_LINE, "fracture-tiny")
+    table = smoke_table(tmp_path / "tiny.table", r_min="1e-7", out="'runs/fracture-tiny'", progress="'on'")
+    done = run_case(tmp_path, table)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    out, folder = done.stdout, os.path.join(tmp_path, "runs", "fracture-tiny")
     assert "outcome:" in out or "stopped at C r" in out, out
+    rounds = [line for line in out.splitlines() if "DEM round" in line]
+    assert rounds and out.index(rounds[0]) < out.index("[  1/"), out[-3000:]
     assert_fields_sound(os.path.join(folder, "movable.h5"))
 
 

@@ -101,6 +101,7 @@ class DemGrains:
         self.settings = settings
         self.layer = layer()
         self.r_min = min(O.bodies[i].shape.radius for i in self.layer.grain_ids) / self.length_unit
+        self.log = None  # a print-like callable told of every DEM round as it ends (progress)
 
     def forces(self, solver, curvature):
         s = self.scene
@@ -128,6 +129,9 @@ class DemGrains:
             centres = positions(self.layer.grain_ids) / self.length_unit
             motion_seconds += time.perf_counter() - tick
             moved = np.linalg.norm(centres - solver.packing.centres, axis=1) / self.r_min
+            if self.log is not None:
+                self.log(f"  ... C = {curvature:.4g}, DEM round {rounds}/{cfg.max_rounds}: {steps} DEM steps"
+                         f"{' (capped)' if hit_cap else ''}, grains moved up to {moved.max():.3f} r_min")
             if moved.max() < cfg.move_tolerance:
                 break
             solver.move_grains(centres)

@@ -27,6 +27,7 @@ from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
 from lsmpqs.patterns import gas_pattern
 from lsmpqs.pqs import PQSSolver
+from lsmpqs.progress import Heartbeat, wanted
 
 from .build import O
 from .coupling import DemGrains
@@ -58,7 +59,7 @@ class Variant:
 
 
 def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit, out, coupling,
-            settings=None, outlet="y+", resume=False, until_percolation=True, log=print):
+            settings=None, outlet="y+", resume=False, until_percolation=True, log=print, progress=None):
     """Run fixed and movable grains through ``schedule``; returns the run-file paths by variant.
 
     Parameters
@@ -81,6 +82,9 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
         Continue the run files in ``out`` from their last complete step: the
         DEM state saved after that step is loaded and its permanent forces
         (which O.save does not keep) are applied again.
+    progress : bool, optional
+        Print a heartbeat during long interface steps and a line per DEM round
+        as it ends; default: when standard output is a terminal.
     """
     os.makedirs(out, exist_ok=True)
     state = os.path.join(out, DEM_STATE)
@@ -106,6 +110,10 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects),
                                    "length_unit_m": length_unit})
         variants[name] = Variant(name, path, solver, models[name], run_file)
+        if wanted(progress, sys.stdout):
+            solver.heartbeat = Heartbeat(stream=sys.stdout, prefix=f"{name:>7}")
+    if wanted(progress, sys.stdout):
+        models["movable"].log = log
     fixed, movable = variants["fixed"], variants["movable"]
     if done["movable"]:
         models["movable"].apply(movable.run_file.steps()["forces"][-1])  # O.save does not keep them
