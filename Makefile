@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv fracture demo test bench
+.PHONY: setup setup-venv fracture readme-figures demo test bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -17,6 +17,11 @@ setup-venv:
 # -L yade_bridge.noremote: yade opens neither its TCP prompt nor its XML-RPC server
 fracture: setup
 	yade -L yade_bridge.noremote -x cases/fracture.py
+
+# the README's two fracture figures: the headline case, then its figures copied into docs/figures
+readme-figures: fracture
+	cp runs/fracture/gas_configurations.png docs/figures/fracture_gas.png
+	cp runs/fracture/capillary_curves.png docs/figures/fracture_curves.png
 
 # standalone fixed-grain drainage demo (no YADE needed)
 demo: setup

@@ -573,11 +573,12 @@ def print_ensemble_findings(findings_by_sample, samples):
 # --- figures ---------------------------------------------------------------------------------
 
 def plot_curves(runs, path, title):
-    """The C-Sw curves of all runs in one axes (percolation starred)."""
-    fig, axes = plot.figure(1, width=4.5, height=3.6)
+    """The C-Sw curves of all runs in one axes, the first percolating steps starred, C > 1/spacing shaded."""
+    fig, axes = plot.figure(1, width=4.8, height=3.8)
     for r in runs:
         plot.capillary_curve(axes[0], r.curvature, r.saturation, r.percolated, label=r.label)
-    axes[0].legend(fontsize=8)
+    plot.shade_unresolved(axes[0], min(r.grid.spacing for r in runs), unit="1/radius")
+    plot.legend_with_percolation(axes[0], fontsize=7)
     axes[0].set_ylabel("curvature $C$ (1/radius)")
     axes[0].set_title(title, fontsize=9)
     plot.save(fig, path)
@@ -621,25 +622,31 @@ def plot_crack_growth(run, growth, path, title):
 
 
 def plot_configurations(runs, path, section_axis=2):
-    """Gas at the first step, mid-way (``Run.mid_index``) and at percolation, one row per run.
+    """Gas of every run (one row each) at the same steps: the first, and each run's percolation step.
 
-    Grain outlines at the start in black and, for movable grains, at the
-    end of the step shown in red.  3D runs show the middle node plane across
+    Columns are steps of the common schedule, so every row is at the same C
+    in a column.  Grains where the step left them outlined dark, their start
+    positions dashed grey.  3D runs show the middle node plane across
     ``section_axis``.
     """
-    fig, axes = plot.figure_grid(len(runs), 3, width=3.4, height=3.0)
+    shown = sorted({0} | {r.shown_index for r in runs})
+    fig, axes = plot.figure_grid(len(runs), len(shown), width=3.0, height=2.8)
     for row, r in zip(axes, runs):
-        last = r.shown_index
-        for ax, index, when in zip(row, (0, r.mid_index, last), ("first step", "mid-way", "percolation"
-                                                                if r.percolation_index is not None else "last step")):
+        for ax, index in zip(row, shown):
             phi = r.snapshot(index)
             moved = r.centres[index] if r.movable else None
-            title = f"{r.label}\n{when}: C = {r.curvature[index]:.2f}, Sw = {r.saturation[index]:.2f}"
+            when = "percolation" if index == r.percolation_index else ("first step" if index == 0 else "")
+            title = f"{r.label}\nC = {r.curvature[index]:.2f}, Sw = {r.saturation[index]:.2f}" \
+                    + (f" ({when})" if when else "")
             if r.grid.dim == 2:
-                plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved)
+                gas = phi < 0
+                plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved,
+                                       trapped=gas & ~inlet_gas(gas))
             else:
                 plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved)
-    plot.save(fig, path)
+    fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1))
+    plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
+    plot.save(fig, path, tight=False)
 
 
 def reaching_plane(packing, height):

@@ -101,7 +101,7 @@ runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, co
 
 # What happened, and where the time went; a run the DEM failed exits non-zero
 outcome = experiment.report(runs, L, p.r_min)
-for path in experiment.figures(runs, p.out, L, p.r_min):
+for path in experiment.figures(runs, p.out, L, p.r_min, scene.gamma, sample.sigma_v, sample.sigma_h):
     print(f"figure: {path}")
 for path in write_case_outputs(runs, p.out, L, scene.gamma):
     print(f"written: {path}")

@@ -1,4 +1,6 @@
 """Figures of runs: capillary pressure curves and 2D gas configurations (matplotlib, optional)."""
+import os
+
 import numpy as np
 
 
@@ -12,22 +14,56 @@ def _pyplot():
     return plt
 
 
+# Colours that stay apart for colour-blind readers (blue/orange), on white water and grey grains
+GAS = "#3b7dd8"          # gas connected to its source
+CUT_OFF_GAS = "#f08c1e"  # gas cut off from its source
+GRAIN_OUTLINE = "#404040"
+START_OUTLINE = "#9a9a9a"  # where the grains were at the start (dashed)
+DISPLACEMENT_MAP = "Greys"
+
+
 def capillary_curve(ax, curvature, water_saturation, percolated=None, label=None, **style):
-    """Drainage or imbibition curve: C against Sw, the percolation point marked."""
+    """Drainage or imbibition curve: C (or Pc) against Sw, the first percolating step starred."""
     line, = ax.plot(water_saturation, curvature, marker="o", markersize=3, label=label, **style)
     if percolated is not None and np.any(percolated):
         first = int(np.argmax(percolated))
-        ax.plot(water_saturation[first], curvature[first], marker="*", markersize=12, color=line.get_color())
+        ax.plot(water_saturation[first], curvature[first], marker="*", markersize=12, color=line.get_color(),
+                linestyle="none")
     ax.set_xlabel("water saturation $S_w$")
     ax.set_ylabel("curvature $C$ (1/length)")
     ax.set_xlim(-0.02, 1.02)
     return line
 
 
-def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None, trapped=None):
-    """Gas (phi < 0) in red over a 2D packing, grain outlines black (and moved ones red).
+def legend_with_percolation(ax, **kwargs):
+    """The axes' legend plus one entry for the star that marks each curve's first percolating step, if any is."""
+    from matplotlib.lines import Line2D
 
-    ``trapped`` (bool array on the grid) is gas shown apart, in blue: gas cut off from its source.
+    handles, labels = ax.get_legend_handles_labels()
+    if any(line.get_marker() == "*" for line in ax.get_lines()):
+        handles.append(Line2D([], [], marker="*", markersize=10, color="black", linestyle="none"))
+        labels.append("first step that percolates")
+    return ax.legend(handles, labels, **kwargs)
+
+
+def shade_unresolved(ax, spacing, unit="1/length"):
+    """Shade curvatures above 1/spacing, where no meniscus can rest on the grid (resolution.check_schedule)."""
+    limit = 1.0 / spacing
+    top = max(ax.get_ylim()[1], limit)
+    if limit < top:
+        ax.axhspan(limit, top, color="#dddddd", zorder=0, label=f"C > 1/spacing = {limit:.3g} {unit}")
+        ax.set_ylim(top=top)
+
+
+def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None, trapped=None,
+                      displacement=None, norm=None, view=None):
+    """A 2D configuration: gas blue, gas cut off from its source orange, water white, grains outlined.
+
+    ``trapped`` (bool on the grid) is the cut-off gas.  Grains are drawn
+    where ``moved_centres`` puts them (default ``centres``, default the
+    packing's), their start positions dashed grey when they moved.  With
+    ``displacement`` (per grain, in ``norm``'s units), grains are filled in
+    greys by it, light for none.  ``view`` is (x0, x1, y0, y1), default the grid.
     """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Circle
@@ -36,22 +72,67 @@ def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_ce
     x1, y1 = grid.upper
     phase = (phi < 0).astype(int)
     if trapped is not None:
-        phase[trapped] = 2
-    colours = ListedColormap(["white", "#e34a33", "#3182bd"])
-    ax.imshow(phase.T, origin="lower", extent=(x0, x1, y0, y1), cmap=colours, vmin=0, vmax=2,
-              interpolation="nearest")
-    for outline, colour in ((packing.centres if centres is None else centres, "black"), (moved_centres, "red")):
-        if outline is None:
-            continue
-        for c, r in zip(outline, packing.radii):
-            ax.add_patch(Circle(c, r, fill=False, color=colour, linewidth=0.6))
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
+        phase[trapped & (phi < 0)] = 2
+    ax.imshow(phase.T, origin="lower", extent=(x0, x1, y0, y1), cmap=ListedColormap(["white", GAS, CUT_OFF_GAS]),
+              vmin=0, vmax=2, interpolation="nearest")
+    start = packing.centres if centres is None else centres
+    now = start if moved_centres is None else moved_centres
+    if moved_centres is not None:
+        for c, r in zip(start, packing.radii):
+            ax.add_patch(Circle(c, r, fill=False, color=START_OUTLINE, linewidth=0.4, linestyle="--"))
+    cmap = _pyplot().get_cmap(DISPLACEMENT_MAP)
+    for k, (c, r) in enumerate(zip(now, packing.radii)):
+        face = "none" if displacement is None else cmap(0.15 + 0.7 * norm(displacement[k]))
+        ax.add_patch(Circle(c, r, facecolor=face, edgecolor=GRAIN_OUTLINE, linewidth=0.5,
+                            alpha=0.85 if displacement is not None else 1.0))
+    view = (x0, x1, y0, y1) if view is None else view
+    ax.set_xlim(view[0], view[1])
+    ax.set_ylim(view[2], view[3])
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
     if title:
         ax.set_title(title, fontsize=9)
+
+
+def phase_legend(fig, **kwargs):
+    """One legend for the figure: gas, cut-off gas, water, grains (in one row on a wide figure, else three columns)."""
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor=GAS, label="gas connected to its source"),
+               Patch(facecolor=CUT_OFF_GAS, label="gas cut off from its source"),
+               Patch(facecolor="white", edgecolor="black", label="water"),
+               Patch(facecolor="none", edgecolor=GRAIN_OUTLINE, label="grain"),
+               Patch(facecolor="none", edgecolor=START_OUTLINE, linestyle="--", label="grain at the start")]
+    kwargs.setdefault("ncol", len(handles) if fig.get_figwidth() >= 9 else 3)
+    return fig.legend(handles=handles, **kwargs)
+
+
+def displacement_colorbar(fig, axes, norm, label):
+    """A colour bar for the grain fill of ``gas_configuration`` (the part of the map it uses)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap
+
+    full = _pyplot().get_cmap(DISPLACEMENT_MAP)
+    used = LinearSegmentedColormap.from_list("used", [full(0.15 + 0.7 * t) for t in np.linspace(0, 1, 64)])
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=used), ax=axes, shrink=0.8, pad=0.02)
+    bar.set_label(label, fontsize=8)
+    return bar
+
+
+def scale_bar(ax, length, label, fraction=0.06):
+    """A horizontal bar of ``length`` (data units) in the lower left corner, ``label`` above it."""
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    x, y = x0 + fraction * (x1 - x0), y0 + fraction * (y1 - y0)
+    ax.plot([x, x + length], [y, y], color="black", linewidth=2.5, solid_capstyle="butt")
+    ax.text(x + length / 2, y + 0.02 * (y1 - y0), label, ha="center", va="bottom", fontsize=7)
+
+
+def round_length(target):
+    """The largest of 1, 2, 5 x 10^k not above ``target`` (a scale bar's length)."""
+    power = 10.0 ** np.floor(np.log10(target))
+    return max(m * power for m in (1, 2, 5) if m * power <= target)
 
 
 def figure(n_columns, width=3.2, height=3.0):
@@ -61,10 +142,15 @@ def figure(n_columns, width=3.2, height=3.0):
     return fig, axes[0]
 
 
-def save(fig, path):
-    fig.tight_layout()
+def save(fig, path, tight=True):
+    """Write ``path`` (PNG) and the same figure as PDF beside it; returns both paths."""
+    if tight:
+        fig.tight_layout()
+    pdf = os.path.splitext(path)[0] + ".pdf"
     fig.savefig(path, dpi=130)
+    fig.savefig(pdf)
     _pyplot().close(fig)
+    return path, pdf
 
 
 def section_circles(centres, radii, axis, position):
@@ -77,7 +163,7 @@ def section_circles(centres, radii, axis, position):
 
 
 def gas_section(ax, phi, grid, packing, axis=2, index=None, title=None, centres=None, moved_centres=None):
-    """A node plane of a 3D run: gas (phi < 0) in red, the grains' sections outlined black (moved ones red).
+    """A node plane of a 3D run: gas (phi < 0) blue, the grains' sections outlined (colours as ``gas_configuration``).
 
     The plane is node ``index`` along ``axis`` (default the middle one).
     ``centres`` are the original grain centres (default the packing's),
@@ -94,14 +180,14 @@ def gas_section(ax, phi, grid, packing, axis=2, index=None, title=None, centres=
     lower = [grid.origin[a] for a in keep]
     upper = [grid.upper[a] for a in keep]
     ax.imshow((plane < 0).astype(int).T, origin="lower", extent=(lower[0], upper[0], lower[1], upper[1]),
-              cmap=ListedColormap(["white", "#e34a33"]), vmin=0, vmax=1, interpolation="nearest")
-    for outline, colour, width in ((packing.centres if centres is None else centres, "black", 0.6),
-                                   (moved_centres, "red", 0.9)):
-        if outline is None:
-            continue
+              cmap=ListedColormap(["white", GAS]), vmin=0, vmax=1, interpolation="nearest")
+    start = packing.centres if centres is None else centres
+    outlines = [(start, GRAIN_OUTLINE, "-")] if moved_centres is None else \
+        [(start, START_OUTLINE, "--"), (moved_centres, GRAIN_OUTLINE, "-")]
+    for outline, colour, style in outlines:
         circles, radii, _ = section_circles(outline, packing.radii, axis, position)
         for c, r in zip(circles, radii):
-            ax.add_patch(Circle(c, r, fill=False, color=colour, linewidth=width))
+            ax.add_patch(Circle(c, r, fill=False, color=colour, linewidth=0.6, linestyle=style))
     ax.set_xlim(lower[0], upper[0])
     ax.set_ylim(lower[1], upper[1])
     ax.set_aspect("equal")
