@@ -7,10 +7,10 @@ time steps and the peak memory:
 * 2D throat between two unit disks, half-gap h = 0.2 (``tests/geometries.throat_2d``):
   entry curvature against 1/h = 5, and the fluid forces on the two disks at
   C = 0.9/h against the finest run (and against the closed form of
-  PHYSICS.md for a circular meniscus tangent to both disks).
+  docs/physics.md for a circular meniscus tangent to both disks).
 * 3D throat of three unit spheres, gap 0.2 (``tests/msp.three_sphere_throat``):
   entry curvature against Mayer-Stowe-Princen, computed here with
-  ``tests/msp.msp_critical_curvature`` (C R = 6.406).  PHYSICS.md: the
+  ``tests/msp.msp_critical_curvature`` (C R = 6.406).  docs/physics.md: the
   converged level set sits below MS-P (public LSMPQS: 0.94-0.98 x MS-P at
   12-16 voxels per radius), so read the signed error, not its size alone.
 * 3D random pack: the grains of ``random_packing(100, 3, seed=1)`` (unit
@@ -279,7 +279,7 @@ def run_throat(case, packing_for, expected, start, resolve, setting, force_at=No
 def throat_2d_forces(curvature, radius=1.0, half_gap=HALF_GAP):
     """Closed-form forces on the two disks of ``throat_2d`` from a meniscus of radius 1/C tangent to both.
 
-    PHYSICS.md, 2D disk: F = [-2 Pc R sin(alpha) + 2 gamma sin(theta - alpha)] e for a gas
+    docs/physics.md, 2D disk: F = [-2 Pc R sin(alpha) + 2 gamma sin(theta - alpha)] e for a gas
     cap of half-angle alpha about e.  The mirror plane through each centre
     repeats the throat, so each disk carries a cap about e = -x bounded by the
     tangent points of the meniscus and of its image: sin(alpha) = (R + h) / (R + 1/C).

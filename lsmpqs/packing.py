@@ -265,7 +265,7 @@ def triangular_lattice(n_columns=8, n_rows=5, half_gap=0.1, radius=1.0, defect_r
     Columns are vertical: column i sits at ``x = x_0 + i * a sqrt(3) / 2``, its
     disks at ``y = j a`` (even i) or ``(j + 1/2) a`` (odd i), ``a = 2 (radius +
     half_gap)``, so every neighbouring pair is separated by a throat of half-gap
-    ``half_gap`` (entry curvature 1 / half_gap, PHYSICS.md).  Along y the box
+    ``half_gap`` (entry curvature 1 / half_gap, docs/physics.md).  Along y the box
     runs through the centres of the first and last disk of the even columns:
     those mirror planes are symmetry lines of the lattice, so the box stands
     for a lattice unbounded in y.  Along x it runs through the centres of the

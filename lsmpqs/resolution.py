@@ -7,7 +7,7 @@ What counts as a throat here (kept simple on purpose):
 
 * 2D: the gap between two disks along their line of centres.  Gas crossing
   between two disks passes this gap, whose half-width h sets the entry
-  curvature 1/h (PHYSICS.md).
+  curvature 1/h (docs/physics.md).
 * 3D: the same gap between two spheres.  It is not the opening gas passes
   (that is the throat of three or more spheres around it), but it is the
   narrowest part of every such throat the pair borders: a gap the grid

@@ -1,6 +1,6 @@
 """Scene: which effects a run simulates, and the physical parameters they need.
 
-Only what a scene asks for is built and computed (see DESIGN.md, "Effects").
+Only what a scene asks for is built and computed (docs/physics.md, "Effects").
 An effect asked for without the parameters it needs is an error that says
 what to add; nothing is filled in silently.  Parameters of effects that are
 off are kept (so one set of material constants can serve a sweep over

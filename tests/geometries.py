@@ -41,7 +41,7 @@ def walled_throat_2d(radius=1.0, half_gap=0.2, length=1.5, inset=0.3):
     faces, so the throat is the only way from the inlet (x = -length) to the
     outlet.  The disks can then be shifted across the grid by fractions of a
     spacing in any direction (``shifted``) without opening a gap against a
-    mirror plane.  Entry curvature 1/h (PHYSICS.md).
+    mirror plane.  Entry curvature 1/h (docs/physics.md).
     """
     y = radius + half_gap
     return Packing([[0.0, -y], [0.0, y]], [radius, radius], [[-length, -y - inset], [length, y + inset]])

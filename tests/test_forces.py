@@ -1,13 +1,13 @@
 """Fluid forces on grains (lsmpqs.forces): closed forms, force balance, what is not simulated, inputs, kernels.
 
 Sources of the checks:
-- closed forms for a gas cap of half-angle alpha on a disk / sphere (PHYSICS.md,
+- closed forms for a gas cap of half-angle alpha on a disk / sphere (docs/physics.md,
   "Fluid forces on a grain"), with the cap cut by a plane;
 - balance: an interface of uniform curvature C = Pc / gamma meeting the grains
   at the contact angle, touching no domain boundary, is in equilibrium with the
-  grains alone (PHYSICS.md), so the forces on the grains sum to zero; for a
+  grains alone (docs/physics.md), so the forces on the grains sum to zero; for a
   spherical bubble cut by grains each grain's force is zero on its own;
-- the DESIGN.md promise that a scene computes only the effects it asks for.
+- the promise (docs/physics.md, "Effects") that a scene computes only the effects it asks for.
 """
 import math
 import os
@@ -56,7 +56,7 @@ def cap_scene(dim, alpha, spacing, centre=None, e=None):
 
 
 def closed_form(dim, alpha, theta, pc, gamma, radius=1.0):
-    """Pressure and tension along e, and the sizes of the cos and sin parts of the tension (PHYSICS.md)."""
+    """Pressure and tension along e, and the sizes of the cos and sin parts of the tension (docs/physics.md)."""
     if dim == 2:
         pressure = -2.0 * pc * radius * math.sin(alpha)
         cos_part = 2.0 * gamma * math.cos(theta) * math.sin(alpha)
@@ -283,7 +283,7 @@ def test_overlapping_grains_in_gas_feel_pressure_only_on_their_exposed_surface()
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_a_grain_on_a_mirror_face_sees_the_mirror_image_of_the_gas(dim):
-    # The half box with the grain centred on its face y = 0 stands for the full box (DESIGN.md,
+    # The half box with the grain centred on its face y = 0 stands for the full box (docs/physics.md,
     # levelset.padded): the same gas cap, symmetric about the face, gives the same force.
     spacing = 0.05 if dim == 2 else 0.1
     alpha, theta = math.radians(70.0), math.radians(30.0)

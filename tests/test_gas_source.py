@@ -1,7 +1,7 @@
 """Gas injected into a pore (``gas_source``, no inlet face) stays behind the pore's throats until C passes their entry.
 
 Geometry: the trapping test's ring (tests/test_trapping.py): a pocket closed
-by a top throat of half-gap 0.2 (entry 1/h = 5, PHYSICS.md) and side gaps of
+by a top throat of half-gap 0.2 (entry 1/h = 5, docs/physics.md) and side gaps of
 half-gap 0.075 (entry 13.3).  The source is a ball of radius 0.3 at the ring's
 centre; the outlet is x+.  16 voxels per smallest radius (4 across h).
 """

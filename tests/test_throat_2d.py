@@ -1,4 +1,4 @@
-"""2D throats between two disks: entry curvature 1/h, meniscus shape and position (PHYSICS.md)."""
+"""2D throats between two disks: entry curvature 1/h, meniscus shape and position (docs/physics.md)."""
 import numpy as np
 import pytest
 

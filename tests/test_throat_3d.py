@@ -1,10 +1,10 @@
-"""3D throat of three equal spheres: entry curvature near Mayer-Stowe-Princen, below Haines (PHYSICS.md).
+"""3D throat of three equal spheres: entry curvature near Mayer-Stowe-Princen, below Haines (docs/physics.md).
 
 Issue: "3D throat of three equal spheres (touching, and with small gaps): the
 critical C lies within 5 % of the MS-P value, which the test computes itself,
 and clearly below the Haines value."
 
-PHYSICS.md: MS-P treats the throat as a prism; a real throat widens on both
+docs/physics.md: MS-P treats the throat as a prism; a real throat widens on both
 sides, so the converged 3D entry curvature sits somewhat below MS-P (public C
 LSMPQS, gap 0.2 R: C R = 6.25-6.30 at 12 voxels per radius, 6.01-6.03 at 16,
 against MS-P 6.41), and "within 5 %" is to be read as the band from 10 %
@@ -30,7 +30,7 @@ from msp import (drain_until_percolation, haines_curvature, inscribed_radius, mi
                  msp_critical_curvature, msp_radius_range, opening_area, three_sphere_throat, throat_plane)
 
 R = 1.0
-BAND = (0.90, 1.03)       # PHYSICS.md: "within 5 %" read as 10 % below to 3 % above MS-P
+BAND = (0.90, 1.03)       # docs/physics.md: "within 5 %" read as 10 % below to 3 % above MS-P
 HAINES_MARGIN = 0.95      # the issue's "clearly below the Haines value": at least 5 % below 2/r_t
 SCHEDULE = (0.80, 0.86, 0.88, 0.90, 0.92, 0.94, 0.96, 0.98, 1.00, 1.02, 1.03)  # multiples of MS-P
 
@@ -38,7 +38,7 @@ SCHEDULE = (0.80, 0.86, 0.88, 0.90, 0.92, 0.94, 0.96, 0.98, 1.00, 1.02, 1.03)  #
 # --- the analytic reference ------------------------------------------------------------------
 
 def test_msp_reproduces_the_reference_values():
-    # PHYSICS.md: MS-P for gap 0.2 R is C R = 6.41 (two decimals: +-0.005);
+    # docs/physics.md: MS-P for gap 0.2 R is C R = 6.41 (two decimals: +-0.005);
     # Haines for touching spheres r_t = (2/sqrt(3) - 1) R, C R = 12.93.
     c_gap = msp_critical_curvature(R, 0.2 * R)
     c_touch = msp_critical_curvature(R, 0.0)

@@ -13,7 +13,7 @@ over (wall length * depth), and a 2D force per unit depth f (N/m) acts on a
 sphere as f * depth (N).  :func:`layer_depth` computes it, :func:`layer`
 reads it back from a built or loaded simulation.
 
-Only what the scene's effects call for is built (DESIGN.md, "Effects"):
+Only what the scene's effects call for is built (docs/physics.md, "Effects"):
 
 - mobility 'fixed' or 'kinematic': bodies only, O.engines empty -- lsmpqs
   moves kinematic grains itself, and nothing ever steps the DEM;

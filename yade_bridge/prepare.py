@@ -1,6 +1,6 @@
 """Sample preparation: a loose cloud of grains, settled by gravity, compacted to a target stress.
 
-The protocol of the report's dynamic model (PHYSICS.md, "Dynamic coupled
+The protocol of the report's dynamic model (docs/physics.md, "Dynamic coupled
 model"), for a 2D sample built by :mod:`yade_bridge.build`:
 
 1. cloud: ``n_grains`` disks, radii uniform in [r_min, 2 r_min]
