@@ -54,7 +54,6 @@ crack plane
     that fractures the crystal along its ordering opens mostly across one
     such gap, a diffuse loosening across many.
 """
-import argparse
 from dataclasses import dataclass, field
 import os
 import time
@@ -68,7 +67,7 @@ from lsmpqs import plot
 from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.grid import Grid
 from lsmpqs.kinematic import KinematicRule
-from lsmpqs.outputs import write_case_outputs
+from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
 from lsmpqs.packing import Packing
 from lsmpqs.pqs import VACATED_SPACE
 from lsmpqs.run import drain
@@ -76,8 +75,6 @@ from lsmpqs.run import drain
 ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
 INLET = (0, -1)        # every case drains from x- to x+
 SKELETON_SKIP = 2      # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
-UNIT_RADIUS_M = 1e-6   # default physical size of the cases' unit radius: the report's r_min (section 4)
-GAMMA = 0.05           # default interfacial tension, N/m: the report's (section 4)
 
 
 @dataclass
@@ -240,7 +237,7 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
     back instead of run again (the caller vouches that it was made with the
     same packing and settings).  Then ``out/pc_sw.csv`` and the ParaView
     files of every run are written (``lsmpqs.outputs``), with the unit
-    radius and gamma ``units`` (metres, N/m; ``add_units_arguments``).
+    radius and gamma ``units`` (metres, N/m; ``lsmpqs.outputs.add_units_arguments``).
     """
     os.makedirs(out, exist_ok=True)
     runs = []
@@ -485,25 +482,6 @@ def add_vacated_space_argument(parser):
     parser.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
                         help="space a grain leaves fills with the fluid that touched it there (default) or with "
                              "water; water runs go to k0_<k0>_water.h5 beside the same fixed run")
-
-
-def add_units_arguments(parser):
-    """``--radius-m`` and ``--gamma``: the physical scale of pc_sw.csv and of the ParaView time (Pc in Pa)."""
-    parser.add_argument("--radius-m", type=_positive, default=UNIT_RADIUS_M,
-                        help=f"the unit radius in metres (default {UNIT_RADIUS_M:g}, the report's r_min), "
-                             "for pc_sw.csv and the ParaView files' Pc")
-    parser.add_argument("--gamma", type=_positive, default=GAMMA,
-                        help=f"interfacial tension in N/m (default {GAMMA:g}, the report's)")
-
-
-def _positive(text):
-    try:
-        value = float(text)
-    except ValueError:
-        value = np.nan
-    if not (np.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite positive number, got '{text}'")
-    return value
 
 
 def sample_folder(out, seeds, seed):

@@ -1,8 +1,10 @@
 """Fixed-grain drainage of a 2D random packing: the standalone demo (no YADE needed).
 
 Gas enters from the left face, water leaves at the right; the curvature is
-raised step by step until the gas spans the sample.  Writes the run file and
-a figure of the capillary pressure curve with the gas at three stages.
+raised step by step until the gas spans the sample.  Writes the run file,
+pc_sw.csv and the ParaView files (lsmpqs.outputs, the disks' unit radius
+being ``--radius-m``), and a figure of the capillary pressure curve with the
+gas at three stages (PNG and PDF).
 
     python3 cases/demo_drainage.py --out runs/demo [--voxels-per-radius 6]
 """
@@ -13,6 +15,7 @@ import h5py
 import numpy as np
 
 from lsmpqs import plot
+from lsmpqs.outputs import add_units_arguments, write_case_outputs
 from lsmpqs.packing import cross_section, random_packing, write_text
 from lsmpqs.pqs import curvature_schedule
 from lsmpqs.run import drain
@@ -21,6 +24,7 @@ parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/demo", help="folder for the run file and figure")
 parser.add_argument("--voxels-per-radius", type=float, default=5, help="grid nodes per smallest disk radius")
 parser.add_argument("--seed", type=int, default=3)
+add_units_arguments(parser)
 args = parser.parse_args()
 os.makedirs(args.out, exist_ok=True)
 
@@ -54,3 +58,5 @@ plot.save(fig, figure_path)
 entry = curvature[first] if percolated.any() else None
 print(f"gas percolated at C = {entry}" if entry else "gas did not percolate within the schedule")
 print(f"run file: {run_path}\nfigure:   {figure_path}")
+for path in write_case_outputs({"fixed": run_path}, args.out, args.radius_m, args.gamma):
+    print(f"written:  {path}")

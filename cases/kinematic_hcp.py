@@ -57,6 +57,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
+from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import HCP_PLANE_NORMALS, hcp_packing, write_text  # noqa: E402
 
@@ -69,7 +70,7 @@ parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbou
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
-_compare.add_units_arguments(parser)
+add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()

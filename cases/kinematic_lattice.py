@@ -22,6 +22,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
+from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import triangular_lattice, write_text  # noqa: E402
 
@@ -33,7 +34,7 @@ parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
-_compare.add_units_arguments(parser)
+add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()

@@ -39,6 +39,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
+from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import random_close_packing, write_text  # noqa: E402
 
@@ -51,7 +52,7 @@ parser.add_argument("--solid-fraction", type=float, default=0.6)
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4 0.8; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
-_compare.add_units_arguments(parser)
+add_units_arguments(parser)
 _compare.add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int,

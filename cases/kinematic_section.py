@@ -37,6 +37,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
+from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import cross_section, random_close_packing, remove_near, write_text  # noqa: E402
 
@@ -50,7 +51,7 @@ parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 _compare.add_vacated_space_argument(parser)
-_compare.add_units_arguments(parser)
+add_units_arguments(parser)
 _compare.add_seeds_argument(parser, default=7)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")

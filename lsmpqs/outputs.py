@@ -6,6 +6,7 @@ curvature C (the sum of the principal curvatures: 1/r in 2D, 2/r for a
 sphere) gives Pc = gamma C (Young-Laplace), which is also the time value of
 the ParaView collections, so that the slider runs in pascals.
 """
+import argparse
 import csv
 import math
 import os
@@ -15,6 +16,27 @@ import numpy as np
 from .io import RunFile
 
 PC_SW_COLUMNS = ("variant", "C (1/m)", "Pc (Pa)", "Sw", "percolated", "converged")
+UNIT_RADIUS_M = 1e-6   # default physical size of a case's unit length: the report's r_min (section 4)
+GAMMA = 0.05           # default interfacial tension, N/m: the report's (section 4)
+
+
+def add_units_arguments(parser):
+    """``--radius-m`` and ``--gamma`` for a case in grain-radius units: the scale of pc_sw.csv and ParaView's Pc."""
+    parser.add_argument("--radius-m", type=_positive, default=UNIT_RADIUS_M,
+                        help=f"the unit length (a grain radius) in metres (default {UNIT_RADIUS_M:g}, the "
+                             "report's r_min), for pc_sw.csv and the ParaView files' Pc")
+    parser.add_argument("--gamma", type=_positive, default=GAMMA,
+                        help=f"interfacial tension in N/m (default {GAMMA:g}, the report's)")
+
+
+def _positive(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite positive number, got '{text}'")
+    return value
 
 
 def pc_sw_rows(variant, steps, length_unit_m, gamma):
