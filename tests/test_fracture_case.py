@@ -1,6 +1,6 @@
 """The headline case's smoke setting, run as users run it: ``yade -x cases/fracture.py``, in a subprocess.
 
-Asserts the report's outcome (PHYSICS.md, "Dynamic coupled model"): with
+Asserts the report's outcome (docs/physics.md, "Dynamic coupled model"): with
 fixed grains the gas stays near the pores it was put in; with movable
 grains at r_min = 1 micrometre (gas pressure far above the 10 kPa
 confining stress) a pathway opens by grain displacement and the gas reaches
@@ -18,6 +18,8 @@ import subprocess
 import h5py
 import numpy as np
 import pytest
+
+from lsmpqs.io import RunFile
 
 pytestmark = pytest.mark.yade
 
@@ -93,8 +95,27 @@ def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
         assert "dem" in movable.attrs["effects"] and "cohesion" in movable.attrs["effects"]
         assert movable["steps/dem_steps"][...].sum() > 0
     assert_fields_sound(os.path.join(folder, "movable.h5"))
-    for figure in ("capillary_curves.png", "gas_configurations.png"):
+    for figure in ("capillary_curves.png", "gas_configurations.png", "capillary_curves.pdf",
+                   "gas_configurations.pdf"):
         assert os.path.getsize(os.path.join(folder, figure)) > 10_000
+
+
+def test_pc_sw_and_paraview_files_are_the_run_files_steps_in_pascals(smoke):
+    """pc_sw.csv: Pc = gamma C / r_min (gamma 0.05 N/m, r_min 1 micrometre, the smoke line), Sw as stored."""
+    _, folder = smoke
+    with open(os.path.join(folder, "pc_sw.csv")) as table:
+        header, *rows = [line.strip().split(",") for line in table]
+    assert header == ["variant", "C (1/m)", "Pc (Pa)", "Sw", "percolated", "converged"]
+    for name in ("fixed", "movable"):
+        mine = [row for row in rows if row[0] == name]
+        with RunFile.open(os.path.join(folder, f"{name}.h5"), "r") as run:
+            steps = run.steps()
+        curvature, saturation = steps["curvature"], steps["water_saturation"]
+        assert len(mine) == len(curvature) > 0
+        np.testing.assert_allclose([float(row[2]) for row in mine], 0.05 * curvature / 1e-6, rtol=1e-5)
+        np.testing.assert_allclose([float(row[3]) for row in mine], saturation, atol=1e-6)
+        for collection in ("gas.pvd", "grains.pvd"):
+            assert os.path.exists(os.path.join(folder, "paraview", name, collection))
 
 
 def assert_same_files(first, second):

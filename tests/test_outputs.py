@@ -1,4 +1,4 @@
-"""pc_sw.csv and the ParaView time value in SI units: Pc = gamma C / length unit (Young-Laplace, PHYSICS.md)."""
+"""pc_sw.csv and the ParaView time value in SI units: Pc = gamma C / length unit (Young-Laplace, docs/physics.md)."""
 import csv
 import xml.etree.ElementTree as ElementTree
 
