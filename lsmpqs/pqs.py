@@ -192,6 +192,7 @@ class PQSSolver:
             bound[ghosts] = reservoir[ghosts]
         self._lower, self._upper = lower, upper
         self._phi = self.layout.pad(phi)
+        self._phases_without_news = None  # see _update_trapping
         self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
 
     def _reservoir_faces(self):
@@ -373,13 +374,24 @@ class PQSSolver:
         return self.layout.interior_index
 
     def _update_trapping(self):
-        """Lock water cut off from the outlet and gas cut off from the source; True if anything new."""
+        """Lock water cut off from the outlet and gas cut off from the source; True if anything new.
+
+        The labelling is skipped, with the same answer, when the phases
+        (the signs of phi) are node for node those of the last check that
+        found nothing new and nothing was installed since: the same
+        phases, grains and locks have the same connected parts.
+        """
         phi = self.layout.interior(self._phi)
+        phases = (phi < 0, phi > 0)
+        if self._phases_without_news is not None and all(
+                np.array_equal(a, b) for a, b in zip(phases, self._phases_without_news)):
+            return False
         water = (phi > 0) & (self.psi < 0)
         new_water = water & ~water_connected_to_outlet(water, self.outlet, self.psi < 0) & (self.water_lock == -np.inf)
         gas = phi < 0
         new_gas = gas & ~gas_connected_to_inlet(gas, self.source_nodes()) & (self.gas_lock == np.inf)
         if not (new_water.any() or new_gas.any()):
+            self._phases_without_news = phases
             return False
         if new_water.any():
             region = dilate(new_water)

@@ -5,7 +5,7 @@ distance 2 around an empty site at (4, 0), at 0, 60, 120 and 180 degrees in
 the half domain y >= 0 (the 0 and 180 degree disks are cut by the mirror, so
 the full ring has six disks).  The side disks have radius 1.05, the two top
 disks 0.8: between the top disks is a throat of half-gap h = 0.2 (entry
-curvature 1/h = 5, PHYSICS.md), between a top disk and a side disk a gap of
+curvature 1/h = 5, docs/physics.md), between a top disk and a side disk a gap of
 0.15 (half-gap 0.075, entry 13.3, far above the C = 8 reached here).  Box
 x in [0, 8], y in [0, 4]; the mirror plane y = 4 makes the channel above the
 ring 2.9 wide, so gas floods it at C of order 1 and reaches the outlet, which
@@ -121,3 +121,44 @@ def test_trapping_keeps_the_saturation_higher():
           f"pocket share of the pore space {share:.4f}")
     # the pocket's share of the pore space, less half of it for the water both runs keep in gaps and corners
     assert sw_trapped >= sw_free + 0.5 * share
+
+
+def test_trapping_checks_skipped_on_unchanged_phases_give_the_same_run(monkeypatch):
+    """The labelling skipped when the phases are those of the last check without news (PQSSolver._update_trapping).
+
+    Bit for bit the same fields, locks and records as a run that labels at
+    every check; and it does skip (fewer labellings), or this test could not fail.
+    """
+    import lsmpqs.pqs
+
+    calls = {"count": 0}
+    label = lsmpqs.pqs.water_connected_to_outlet
+
+    def counted(*args):
+        calls["count"] += 1
+        return label(*args)
+
+    monkeypatch.setattr(lsmpqs.pqs, "water_connected_to_outlet", counted)
+    results = {}
+    for skipping in (True, False):
+        calls["count"] = 0
+        solver, _ = make_solver(trapping=True)
+        if not skipping:
+            solver._update_trapping = _without_skip(solver)
+        records = [solver.equilibrate(c) for c in SCHEDULE[:6]]
+        results[skipping] = (solver.state(), [(r.water_saturation, r.time_steps) for r in records], calls["count"])
+    (state, records, labelled), (state_all, records_all, labelled_all) = results[True], results[False]
+    for name in state:
+        assert np.array_equal(state[name], state_all[name]), name
+    assert records == records_all
+    print(f"\nlabellings: {labelled} with the skip, {labelled_all} without")
+    assert labelled < labelled_all
+
+
+def _without_skip(solver):
+    update = solver._update_trapping
+
+    def every_time():
+        solver._phases_without_news = None
+        return update()
+    return every_time
