@@ -1,27 +1,20 @@
-"""What the grains do after the interface has come to rest at a curvature.
+"""What the grains do after the interface has come to rest at a curvature: the grain models.
 
-A grain model has one method, ``settle(solver, curvature, record)``: it is
-called with the solver at rest at ``curvature`` and the ``StepRecord`` of
-that equilibration, lets the grains respond (or not), re-equilibrates the
-interface where they moved, and returns the step's combined record and a
-``GrainStep``.  ``FixedGrains`` and ``KinematicGrains`` live here; the DEM
-model in ``yade_bridge.coupling`` follows the same protocol.
-
-Forces are always reported at the converged interface of the final grain
-positions of the step, so a run-file row's centres and forces describe the
-same state.
+A grain model is a mover for ``lsmpqs.step.curvature_step``, the loop every
+run goes through: ``forces(solver, curvature)`` at the interface at rest,
+``propose(packing, forces, round)`` new centres from them (or None: the
+grains stay), at most ``max_rounds`` times a step, and ``report(start,
+centres)`` what the step did (grains moved, extras for the run file).
+``FixedGrains`` and ``KinematicGrains`` live here; the DEM model is
+``yade_bridge.coupling.DemGrains``.
 """
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 import json
-import time
 
 import numpy as np
 
 from .forces import grain_forces
 from .kinematic import KinematicRule
-
-SUMMED = ("time_steps", "node_updates", "wall_seconds", "levelset_seconds", "reinit_seconds",
-          "connectivity_seconds")
 
 
 @dataclass(frozen=True)
@@ -55,12 +48,6 @@ class GrainStep:
     extras: dict = field(default_factory=dict)
 
 
-def combine(first, second):
-    """One StepRecord for two equilibrations at the same curvature (counts and times add up)."""
-    summed = {name: getattr(first, name) + getattr(second, name) for name in SUMMED}
-    return replace(second, converged=first.converged and second.converged, **summed)
-
-
 @dataclass(frozen=True)
 class FixedGrains:
     """Grains held in place; forces are measured but not applied.
@@ -77,16 +64,19 @@ class FixedGrains:
     gamma: float = 1.0
     contact_angle: float = 0.0
     name = "fixed"
+    max_rounds = 0                # fixed grains are never asked to move
+    vacated_space = "touching"
 
     def forces(self, solver, curvature):
         return grain_forces(solver.phi, solver.grid, solver.packing, pc=self.gamma * curvature, gamma=self.gamma,
                             contact_angle=self.contact_angle)
 
-    def settle(self, solver, curvature, record):
-        tick = time.perf_counter()
-        forces = self.forces(solver, curvature)
-        seconds = time.perf_counter() - tick
-        return record, GrainStep(solver.packing.centres.copy(), forces.total, forces.gas_fraction, 0, seconds)
+    def propose(self, packing, forces, round_index):
+        return None
+
+    def report(self, start, centres):
+        """Grains whose centre the step changed, and no extras."""
+        return int(np.any(centres != start, axis=1).sum()), {}
 
     def to_json(self):
         return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle": self.contact_angle})
@@ -103,28 +93,19 @@ class KinematicGrains(FixedGrains):
 
     rule: KinematicRule = None
     name = "kinematic"
+    max_rounds = 1                # the rule is applied once per curvature step
 
     def __post_init__(self):
         if self.rule is None:
             raise ValueError("kinematic grains need a KinematicRule (k0, rigid fraction)")
 
-    def settle(self, solver, curvature, record):
-        tick = time.perf_counter()
-        forces = self.forces(solver, curvature)
-        forces_seconds = time.perf_counter() - tick
-        tick = time.perf_counter()
-        centres, moved = self.rule.move(solver.packing, forces.gas_fraction, forces.gas_direction)
-        motion_seconds = time.perf_counter() - tick
-        if moved.any():
-            tick = time.perf_counter()
-            solver.move_grains(centres, self.rule.vacated_space)
-            motion_seconds += time.perf_counter() - tick
-            record = combine(record, solver.equilibrate(curvature))
-            tick = time.perf_counter()
-            forces = self.forces(solver, curvature)
-            forces_seconds += time.perf_counter() - tick
-        return record, GrainStep(solver.packing.centres.copy(), forces.total, forces.gas_fraction,
-                                 int(moved.sum()), forces_seconds, motion_seconds)
+    @property
+    def vacated_space(self):
+        return self.rule.vacated_space
+
+    def propose(self, packing, forces, round_index):
+        centres, moved = self.rule.move(packing, forces.gas_fraction, forces.gas_direction)
+        return centres if moved.any() else None
 
     def to_json(self):
         return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle": self.contact_angle,

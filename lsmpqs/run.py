@@ -11,6 +11,7 @@ from .memory import check_memory
 from .pqs import PQSSolver
 from .progress import Heartbeat, wanted
 from .resolution import check_schedule
+from .step import curvature_step
 
 
 def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, total=None, grains=None,
@@ -28,8 +29,8 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     first_index, total : int
         Position of ``schedule[0]`` in the whole run and the run's length, for the progress display.
     grains : grain model, optional
-        ``FixedGrains`` (default), ``KinematicGrains``, or any object with the
-        same ``settle`` method (see ``lsmpqs.grains``).
+        ``FixedGrains`` (default), ``KinematicGrains``, or any mover of
+        ``lsmpqs.step.curvature_step`` (see ``lsmpqs.grains``).
     heartbeat : bool, optional
         Also print a line every half minute of a long step (``lsmpqs.progress``).
         Default: when ``progress`` is on and stderr is a terminal.
@@ -46,7 +47,7 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     records = []
     started = time.perf_counter()
     for offset, curvature in enumerate(schedule):
-        record, grain_step = grains.settle(solver, curvature, solver.equilibrate(curvature))
+        record, grain_step = curvature_step(solver, curvature, grains)
         if run_file is not None:
             run_file.append(record, solver, grain_step)
         records.append(record)

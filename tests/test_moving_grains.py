@@ -12,6 +12,7 @@ import pytest
 
 from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.grains import KinematicGrains
+from lsmpqs.step import curvature_step
 from lsmpqs.kinematic import KinematicRule
 from lsmpqs.packing import Packing, triangular_lattice
 from lsmpqs.pqs import PQSSolver, curvature_schedule
@@ -34,7 +35,7 @@ def test_kinematic_moves_keep_phi_finite_gas_out_of_grains_and_no_orphans():
     grains = KinematicGrains(rule=KinematicRule(k0=0.3))
     moved = 0
     for curvature in curvature_schedule(2.0, 7.0, 0.5, +1):
-        record, step = grains.settle(solver, curvature, solver.equilibrate(curvature))
+        record, step = curvature_step(solver, curvature, grains)
         moved += step.moved
         assert_sound(solver)
     assert moved > 0, "no grain moved: the test checks nothing"

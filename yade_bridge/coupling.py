@@ -1,7 +1,7 @@
 """The coupled DEM-LSMPQS step (report section 4), as an lsmpqs grain model.
 
-``DemGrains.settle`` follows the protocol of ``lsmpqs.grains``: called with
-the interface at rest at curvature C, it repeats
+``DemGrains`` is a mover of ``lsmpqs.step.curvature_step``: with the
+interface at rest at curvature C, the step repeats
 
 1. per-grain fluid forces from the interface (``lsmpqs.forces``), per unit
    depth, times the layer depth -> newtons, applied with
@@ -14,8 +14,8 @@ the interface at rest at curvature C, it repeats
    follows the grains in steps it can track (gas pressure above the
    confining stress keeps pushing grains: a fracture opens round by round);
    or until ``max_dem_steps`` (reported in the step's ``dem_capped``);
-3. the grain positions back to lsmpqs, psi rebuilt, the interface
-   re-equilibrated at the same C,
+3. the grain positions back to lsmpqs (``propose``), psi rebuilt, the
+   interface re-equilibrated at the same C,
 
 until no grain moved more than ``move_tolerance`` (in units of the smallest
 radius) in a round, or after ``max_rounds`` rounds.
@@ -27,12 +27,10 @@ straight from lsmpqs with Pc = gamma C, C in 1/length_unit.
 """
 from dataclasses import dataclass
 import math
-import time
 
 import numpy as np
 
 from lsmpqs.forces import grain_forces
-from lsmpqs.grains import GrainStep, combine
 
 from .build import O, layer, utils
 from .prepare import check_blowup, positions, wall_stresses
@@ -92,6 +90,7 @@ class DemGrains:
     """
 
     name = "dem"
+    vacated_space = "touching"  # what fills the space a grain leaves (PQSSolver.move_grains)
 
     def __init__(self, scene, length_unit, settings=CouplingSettings()):
         if scene.mobility != "dem":
@@ -102,6 +101,7 @@ class DemGrains:
         self.layer = layer()
         self.r_min = min(O.bodies[i].shape.radius for i in self.layer.grain_ids) / self.length_unit
         self.log = None  # a print-like callable told of every DEM round as it ends (progress)
+        self._dem_steps, self._capped, self._rounds = 0, False, 0  # of the step in progress (propose, report)
 
     def forces(self, solver, curvature):
         s = self.scene
@@ -109,41 +109,34 @@ class DemGrains:
                             contact_angle=math.radians(s.contact_angle), gas_pressure=s.gas_pressure,
                             surface_tension=s.surface_tension)
 
-    def settle(self, solver, curvature, record):
-        cfg = self.settings
-        start = solver.packing.centres.copy()
-        forces_seconds = motion_seconds = 0.0
-        dem_steps, capped, rounds = 0, False, 0
-        while True:
-            tick = time.perf_counter()
-            forces = self.forces(solver, curvature)
-            forces_seconds += time.perf_counter() - tick
-            if rounds == cfg.max_rounds:
-                break
-            rounds += 1
-            tick = time.perf_counter()
-            self.apply(forces.total)
-            steps, hit_cap = self._run_round()
-            dem_steps += steps
-            capped |= hit_cap
-            centres = positions(self.layer.grain_ids) / self.length_unit
-            motion_seconds += time.perf_counter() - tick
-            moved = np.linalg.norm(centres - solver.packing.centres, axis=1) / self.r_min
-            if self.log is not None:
-                self.log(f"  ... C = {curvature:.4g}, DEM round {rounds}/{cfg.max_rounds}: {steps} DEM steps"
-                         f"{' (capped)' if hit_cap else ''}, grains moved up to {moved.max():.3f} r_min")
-            if moved.max() < cfg.move_tolerance:
-                break
-            solver.move_grains(centres)
-            record = combine(record, solver.equilibrate(curvature))
+    @property
+    def max_rounds(self):
+        return self.settings.max_rounds
+
+    def propose(self, packing, forces, round_index):
+        """Apply ``forces``, run one DEM round; the grain centres, or None when none moved ``move_tolerance``."""
+        if round_index == 0:
+            self._dem_steps, self._capped, self._rounds = 0, False, 0
+        self._rounds += 1
+        self.apply(forces.total)
+        steps, hit_cap = self._run_round()
+        self._dem_steps += steps
+        self._capped |= hit_cap
+        centres = positions(self.layer.grain_ids) / self.length_unit
+        moved = np.linalg.norm(centres - packing.centres, axis=1) / self.r_min
+        if self.log is not None:
+            self.log(f"  ... DEM round {self._rounds}/{self.settings.max_rounds}: {steps} DEM steps"
+                     f"{' (capped)' if hit_cap else ''}, grains moved up to {moved.max():.3f} r_min")
+        return None if moved.max() < self.settings.move_tolerance else centres
+
+    def report(self, start, centres):
+        """Grains displaced more than ``move_tolerance`` over the step, the DEM's steps and the wall stresses."""
         stresses = wall_stresses(self.layer.depth)
-        displacement = np.linalg.norm(solver.packing.centres - start, axis=1) / self.r_min
-        extras = {"dem_steps": int(dem_steps), "dem_capped": bool(capped), "rounds": int(rounds),
+        displacement = np.linalg.norm(centres - start, axis=1) / self.r_min
+        extras = {"dem_steps": int(self._dem_steps), "dem_capped": bool(self._capped), "rounds": int(self._rounds),
                   "max_displacement": float(displacement.max()), "median_displacement": float(np.median(displacement)),
                   "sigma_v": float(stresses["sigma_v"]), "sigma_h": float(stresses["sigma_h"])}
-        return record, GrainStep(solver.packing.centres.copy(), forces.total, forces.gas_fraction,
-                                 int((displacement > cfg.move_tolerance).sum()), forces_seconds, motion_seconds,
-                                 extras)
+        return int((displacement > self.settings.move_tolerance).sum()), extras
 
     def apply(self, forces_per_depth):
         """Permanent forces in newtons on every grain (2D force per depth times the layer depth).

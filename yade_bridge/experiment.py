@@ -27,6 +27,7 @@ from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
 from lsmpqs.patterns import gas_pattern
 from lsmpqs.pqs import PQSSolver
+from lsmpqs.step import curvature_step
 from lsmpqs.progress import Heartbeat, wanted
 
 from .build import O
@@ -50,7 +51,7 @@ class Variant:
     run_file: RunFile
 
     def step(self, curvature):
-        record, grain_step = self.grains.settle(self.solver, curvature, self.solver.equilibrate(curvature))
+        record, grain_step = curvature_step(self.solver, curvature, self.grains)
         self.run_file.append(record, self.solver, grain_step)
         return record, grain_step
 
