@@ -64,6 +64,7 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 from lsmpqs import plot
+from lsmpqs.connectivity import face_mask, gas_connected_to_inlet
 from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.grid import Grid
 from lsmpqs.kinematic import KinematicRule
@@ -270,10 +271,8 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
 # --- measures of the gas's shape -----------------------------------------------------------
 
 def inlet_gas(gas):
-    """The gas nodes connected to the inlet face x- through voxel faces (as the solver connects gas)."""
-    labels, _ = ndimage.label(gas)
-    touching = np.unique(labels[0])
-    return np.isin(labels, touching[touching > 0])
+    """The gas nodes connected to the cases' inlet face, as the solver connects gas."""
+    return gas_connected_to_inlet(gas, face_mask(gas.shape, INLET))
 
 
 def skeleton_counts(gas, skip=SKELETON_SKIP):
