@@ -3,7 +3,7 @@
     yade -x cases/fracture.py                    # the report's case, 300 grains, r_min = 1 micrometre
     YADE_BATCH=cases/fracture.table:7 yade -x cases/fracture.py   # the CI smoke setting (60 grains)
     yade-batch -L yade_bridge.nohttp --log 'runs/fracture-@.log' -l 6-9 -j 2 cases/fracture.table cases/fracture.py
-                                                 # lines 6-9 of the table, no web overview (README: all options)
+                                                 # lines 6-9 of the table, no web overview (docs/fracture_case.md: all options)
     python3 cases/fracture.py                    # the same, in import mode (no network servers at all)
 
 300 grains, radii uniform in [r_min, 2 r_min], settled by gravity and compacted

@@ -64,7 +64,7 @@ def _parser():
     drain_cmd.add_argument("--box", type=_box, required=True, help="X0,Y0[,Z0],X1,Y1[,Z1]")
     drain_cmd.add_argument("--curvature", required=True, help="START:STOP:STEP, rising (1/length)")
     drain_cmd.add_argument("--voxels-per-radius", type=float, required=True,
-                           help="grid nodes per smallest grain radius: 10 for 3D entry curvatures, 5-6 for 3D pack curves, in 2D at least 2 spacings across the narrowest half-gap (README, Choosing a resolution)")
+                           help="grid nodes per smallest grain radius: 10 for 3D entry curvatures, 5-6 for 3D pack curves, in 2D at least 2 spacings across the narrowest half-gap (README, Choosing a resolution; docs/solver.md)")
     drain_cmd.add_argument("--out", required=True, help="run file (HDF5) to write")
     drain_cmd.add_argument("--inlet", default="x-", help="gas reservoir face (default x-)")
     drain_cmd.add_argument("--outlet", default="x+", help="water exit face (default x+)")

@@ -1,4 +1,4 @@
-"""The README's yade-batch command: no web overview, no job servers, logs in the run folder.
+"""The yade-batch command of docs/fracture_case.md: no web overview, no job servers, logs in the run folder.
 
 yade-batch serves an unauthenticated overview on all interfaces unless
 ``-L yade_bridge.nohttp`` is given; the control run without it shows the
