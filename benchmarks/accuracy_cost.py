@@ -4,13 +4,13 @@ One knob at a time around a default, on three problems with known or
 reference answers, measuring for each setting the error, the wall time, the
 time steps and the peak memory:
 
-* 2D throat between two unit disks, half-gap h = 0.2 (``tests/geometries.throat_2d``):
+* 2D throat between two unit disks, half-gap h = 0.2 (``lsmpqs.throats.throat_2d``):
   entry curvature against 1/h = 5, and the fluid forces on the two disks at
   C = 0.9/h against the finest run (and against the closed form of
   docs/physics.md for a circular meniscus tangent to both disks).
-* 3D throat of three unit spheres, gap 0.2 (``tests/msp.three_sphere_throat``):
+* 3D throat of three unit spheres, gap 0.2 (``lsmpqs.throats.three_sphere_throat``):
   entry curvature against Mayer-Stowe-Princen, computed here with
-  ``tests/msp.msp_critical_curvature`` (C R = 6.406).  docs/physics.md: the
+  ``lsmpqs.throats.msp_critical_curvature`` (C R = 6.406).  docs/physics.md: the
   converged level set sits below MS-P (public LSMPQS: 0.94-0.98 x MS-P at
   12-16 voxels per radius), so read the signed error, not its size alone.
 * 3D random pack: the grains of ``random_packing(100, 3, seed=1)`` (unit
@@ -86,14 +86,13 @@ import warnings
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "tests"))   # the analytic helpers live with the tests
 sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.forces import grain_forces  # noqa: E402
 from lsmpqs.packing import random_packing  # noqa: E402
-from geometries import throat_2d  # noqa: E402
-from msp import haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat  # noqa: E402
+from lsmpqs.throats import (haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat,  # noqa: E402
+                            throat_2d)
 
 CASES = ("throat2d", "throat3d", "pack3d", "scaling")
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])

@@ -17,22 +17,16 @@ and on all of numba's threads, and their ratio printed.
     python3 benchmarks/speed.py --throats     # 2D and 3D throats drained to their entry, CPU seconds
 """
 import argparse
-import os
 import resource
-import sys
 import time
 
 import numba
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))  # the throat geometries
-
-from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
-from lsmpqs.packing import random_packing  # noqa: E402
-from geometries import throat_2d  # noqa: E402
-from msp import three_sphere_throat  # noqa: E402
-
+from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule
+from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage
+from lsmpqs.packing import random_packing
+from lsmpqs.throats import three_sphere_throat, throat_2d
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
 parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")

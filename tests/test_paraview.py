@@ -15,8 +15,7 @@ from lsmpqs.kinematic import KinematicRule
 from lsmpqs.paraview import CUT_OFF_GAS, GAS, GRAIN, TRAPPED_WATER, WATER, export, phase_labels
 from lsmpqs.pqs import PQSSolver, curvature_schedule
 from lsmpqs.run import run_schedule
-
-from geometries import half_throat_2d
+from lsmpqs.throats import half_throat_2d
 
 SCHEDULE = curvature_schedule(4.4, 5.2, 0.4, +1)  # the gas percolates at the last step
 

@@ -7,8 +7,7 @@ import pytest
 from lsmpqs import Packing, PQSSolver, write_text
 from lsmpqs.cli import main
 from lsmpqs.progress import Heartbeat, duration, wanted
-
-from geometries import throat_2d
+from lsmpqs.throats import throat_2d
 
 HEARTBEAT = re.compile(r"\.\.\. C = (?P<c>[\d.]+): (?P<steps>\d+) time steps in .*, Sw = (?P<sw>[\d.]+), "
                        r"(interface moving (?P<ratio>[\d.e+-]+)x the speed at rest|interface motion not measured yet"

@@ -10,8 +10,7 @@ from lsmpqs.kinematic import KinematicRule
 from lsmpqs.io import STEP_FIELDS, RunFile
 from lsmpqs.pqs import PQSSolver, curvature_schedule
 from lsmpqs.run import resume, run_schedule
-
-from geometries import half_throat_2d
+from lsmpqs.throats import half_throat_2d
 
 TIMINGS = {"wall_seconds", "levelset_seconds", "reinit_seconds", "connectivity_seconds", "forces_seconds",
            "motion_seconds"}

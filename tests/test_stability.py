@@ -21,10 +21,10 @@ from lsmpqs.packing import random_packing
 from lsmpqs.pqs import BUFFER
 from lsmpqs.resolution import ResolutionWarning, check_schedule, narrow_throats
 from lsmpqs.run import run_schedule
+from lsmpqs.throats import half_throat_2d, tangent_meniscus_apex, three_sphere_throat, throat_2d, walled_throat_2d
 
-from geometries import (half_throat_2d, shifted, tangent_meniscus_apex, throat_2d,
-                        walled_throat_2d)
-from msp import drain_until_percolation, pore_volume, three_sphere_throat, water_volume
+from geometries import shifted
+from msp import drain_until_percolation, pore_volume, water_volume
 import test_imbibition
 import test_trapping
 

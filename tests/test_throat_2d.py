@@ -4,8 +4,9 @@ import pytest
 
 from lsmpqs import PQSSolver, curvature_schedule
 from lsmpqs.run import run_schedule
+from lsmpqs.throats import half_throat_2d, tangent_meniscus_apex, throat_2d
 
-from geometries import first_percolating, half_throat_2d, tangent_meniscus_apex, throat_2d
+from geometries import first_percolating
 
 HALF_GAP = 0.2
 VOXELS = 20  # spacing 0.05 = h / 4: the "at least 4 voxels across the half-gap"

@@ -25,9 +25,10 @@ import numpy as np
 import pytest
 
 from lsmpqs import PQSSolver
+from lsmpqs.throats import (haines_curvature, inscribed_radius, mirror_mismatch, msp_critical_curvature,
+                            msp_radius_range, three_sphere_throat, throat_plane)
 
-from msp import (drain_until_percolation, haines_curvature, inscribed_radius, mirror_mismatch,
-                 msp_critical_curvature, msp_radius_range, opening_area, three_sphere_throat, throat_plane)
+from msp import drain_until_percolation, opening_area
 
 R = 1.0
 BAND = (0.90, 1.03)       # docs/physics.md: "within 5 %" read as 10 % below to 3 % above MS-P
