@@ -118,7 +118,7 @@ def bubble_scene(dim, theta, spacing, rho=1.0):
     """A gas ball of radius rho cut by grains placed so that it meets each at contact angle theta.
 
     A grain of radius R at distance sqrt(R^2 + rho^2 + 2 R rho cos(theta)) from the ball's centre
-    meets its surface at theta through water (the construction of tests/msp.py).  Pc = gamma (d - 1) / rho.
+    meets its surface at theta through water (the construction of lsmpqs.throats).  Pc = gamma (d - 1) / rho.
     """
     centre = np.array([0.031, -0.017, 0.011][:dim])
     if dim == 2:
