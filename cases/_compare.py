@@ -65,12 +65,11 @@ from scipy.spatial import cKDTree
 
 from lsmpqs import plot
 from lsmpqs.connectivity import face_mask, gas_connected_to_inlet
-from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.grid import Grid
-from lsmpqs.kinematic import KinematicRule
 from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
 from lsmpqs.packing import Packing
 from lsmpqs.pqs import VACATED_SPACE
+from lsmpqs.scene import Scene
 from lsmpqs.run import drain
 
 ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
@@ -244,9 +243,10 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
     runs = []
     for k0 in [None] + list(k0s):
         if k0 is None:
-            grains, label = FixedGrains(), "fixed grains"
+            grains, label = Scene("fixed", packing.dim).fixed_grains(), "fixed grains"
         else:
-            grains = KinematicGrains(rule=KinematicRule(k0, rigid_fraction, tuple(pinned), vacated_space))
+            scene = Scene("kinematic", packing.dim, k0=k0, rigid_fraction=rigid_fraction)
+            grains = scene.kinematic_grains(pinned, vacated_space)
             label = f"movable, k0 = {k0:g}" + ("" if vacated_space == "touching" else f", vacated: {vacated_space}")
         path = os.path.join(out, run_name(k0, vacated_space) + ".h5")
         if progress:

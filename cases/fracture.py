@@ -54,7 +54,6 @@ from lsmpqs.injection import pore_injection  # noqa: E402
 from lsmpqs.outputs import write_case_outputs  # noqa: E402
 from lsmpqs.pqs import curvature_schedule  # noqa: E402
 from lsmpqs.scene import Scene  # noqa: E402
-from lsmpqs.settings import SolverSettings  # noqa: E402
 from yade_bridge import experiment  # noqa: E402
 from yade_bridge.coupling import CouplingSettings  # noqa: E402
 from yade_bridge.prepare import Preparation, PreparationError, prepare_sample  # noqa: E402
@@ -92,7 +91,7 @@ schedule = curvature_schedule(p.c_start, p.c_stop, p.c_step, +1)
 coupling = CouplingSettings(unbalanced_tolerance=p.unbalanced_tolerance, move_tolerance=p.move_tolerance,
                             max_rounds=p.max_rounds, max_dem_steps=p.max_dem_steps)
 # an interface still creeping after max_time_steps is recorded as not converged (run files' /steps/converged)
-settings = SolverSettings(trapping=scene.trapping, max_time_steps=p.max_time_steps)
+settings = scene.solver_settings(max_time_steps=p.max_time_steps)
 progress = {"auto": None, "on": True, "off": False}.get(p.progress)
 if p.progress not in ("auto", "on", "off"):
     raise ValueError(f"progress must be auto, on or off, got {p.progress!r}")

@@ -118,6 +118,42 @@ class Scene:
             on.append("contact_angle")
         return on
 
+    def solver_settings(self, **numerics):
+        """The solver's ``SolverSettings``: the scene's trapping, and the numerical options ``numerics``.
+
+        Trapping is an effect of the scene, so it is not among ``numerics``.
+        """
+        from .settings import SolverSettings
+
+        if "trapping" in numerics:
+            raise SceneError("trapping is an effect of the scene: set Scene(trapping=...), not a solver setting")
+        return SolverSettings(trapping=self.trapping, **numerics)
+
+    def fixed_grains(self):
+        """The grains of this scene held in place (``lsmpqs.grains.FixedGrains``), forces measured.
+
+        gamma and the contact angle (converted to radians) are the scene's;
+        with no gamma the forces are in units of gamma.  A scene with grains
+        that move has this as its fixed-grain reference.
+        """
+        from .grains import FixedGrains
+
+        return FixedGrains(1.0 if self.gamma is None else self.gamma, math.radians(self.contact_angle))
+
+    def kinematic_grains(self, pinned=(), vacated_space="touching"):
+        """The grains of a 'kinematic' scene: the report's rule with the scene's k0 and rigid fraction.
+
+        ``pinned`` grains never move; ``vacated_space`` as for ``PQSSolver.move_grains``.
+        """
+        from .grains import KinematicGrains
+        from .kinematic import KinematicRule
+
+        if self.mobility != "kinematic":
+            raise SceneError(f"kinematic_grains needs mobility 'kinematic', this scene has {self.mobility!r}")
+        fixed = self.fixed_grains()
+        return KinematicGrains(fixed.gamma, fixed.contact_angle,
+                               rule=KinematicRule(self.k0, self.rigid_fraction, tuple(pinned), vacated_space))
+
     def cohesion_of(self, radii):
         """Bond stress C_i (Pa) of grains of the given radii (an array or a number).
 

@@ -87,3 +87,23 @@ def test_unknown_attrs_are_an_error():
 def test_scene_is_frozen():
     with pytest.raises(AttributeError):
         Scene("fixed", 2).mobility = "dem"
+
+
+def test_the_scene_gives_the_solver_settings_and_the_grain_models():
+    """Trapping, gamma, the contact angle (degrees in the scene, radians in the forces), k0 and R_f come from one place."""
+    import math
+
+    from lsmpqs.grains import FixedGrains, KinematicGrains
+    from lsmpqs.kinematic import KinematicRule
+
+    scene = Scene("kinematic", 2, trapping=False, gamma=0.05, contact_angle=30.0, k0=0.2, rigid_fraction=0.7)
+    settings = scene.solver_settings(max_time_steps=100)
+    assert settings.trapping is False and settings.max_time_steps == 100
+    with pytest.raises(SceneError, match="trapping is an effect of the scene"):
+        scene.solver_settings(trapping=True)
+    assert scene.fixed_grains() == FixedGrains(0.05, math.radians(30.0))
+    assert scene.kinematic_grains(pinned=(3,), vacated_space="water") == KinematicGrains(
+        0.05, math.radians(30.0), rule=KinematicRule(0.2, 0.7, (3,), "water"))
+    assert Scene("fixed", 3).fixed_grains() == FixedGrains()  # no gamma: forces in units of gamma
+    with pytest.raises(SceneError, match="needs mobility 'kinematic'"):
+        Scene("fixed", 3).kinematic_grains()

@@ -10,7 +10,6 @@ prepared grain positions (checked: O.iter does not change while it runs).
 """
 from dataclasses import dataclass
 import json
-import math
 import os
 import sys
 import time
@@ -21,7 +20,6 @@ import numpy as np
 
 from lsmpqs import plot
 from lsmpqs.connectivity import gas_connected_to_inlet
-from lsmpqs.grains import FixedGrains
 from lsmpqs.grid import Grid
 from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
@@ -92,8 +90,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     done = {name: 0 for name in VARIANTS}
     if resume and all(os.path.exists(os.path.join(out, f"{name}.h5")) for name in VARIANTS):
         done = _load_dem_state(out, state)
-    theta = math.radians(scene.contact_angle)
-    models = {"fixed": FixedGrains(scene.gamma, theta), "movable": DemGrains(scene, length_unit, coupling)}
+    models = {"fixed": scene.fixed_grains(), "movable": DemGrains(scene, length_unit, coupling)}
     variants = {}
     for name in VARIANTS:
         path = os.path.join(out, f"{name}.h5")
