@@ -382,13 +382,12 @@ class PQSSolver:
         phases, grains and locks have the same connected parts.
         """
         phi = self.layout.interior(self._phi)
-        phases = (phi < 0, phi > 0)
+        gas, positive = phases = (phi < 0, phi > 0)
         if self._phases_without_news is not None and all(
                 np.array_equal(a, b) for a, b in zip(phases, self._phases_without_news)):
             return False
-        water = (phi > 0) & (self.psi < 0)
+        water = positive & (self.psi < 0)
         new_water = water & ~water_connected_to_outlet(water, self.outlet, self.psi < 0) & (self.water_lock == -np.inf)
-        gas = phi < 0
         new_gas = gas & ~gas_connected_to_inlet(gas, self.source_nodes()) & (self.gas_lock == np.inf)
         if not (new_water.any() or new_gas.any()):
             self._phases_without_news = phases
