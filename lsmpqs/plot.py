@@ -14,9 +14,9 @@ def _pyplot():
     return plt
 
 
-# Colours that stay apart for colour-blind readers (blue/orange), on white water and grey grains
-GAS = "#3b7dd8"          # gas connected to its source
-CUT_OFF_GAS = "#f08c1e"  # gas cut off from its source
+# Colours that stay apart for colour-blind readers (Okabe-Ito), on white water and grey grains
+GAS = "#e69f00"          # gas connected to its source (Okabe-Ito orange, as in the ParaView screenshot)
+CUT_OFF_GAS = "#cc79a7"  # gas cut off from its source (Okabe-Ito reddish purple)
 GRAIN_OUTLINE = "#404040"
 START_OUTLINE = "#9a9a9a"  # where the grains were at the start (dashed)
 DISPLACEMENT_MAP = "Greys"
@@ -57,7 +57,7 @@ def shade_unresolved(ax, spacing, unit="1/length"):
 
 def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_centres=None, trapped=None,
                       displacement=None, norm=None, view=None):
-    """A 2D configuration: gas blue, gas cut off from its source orange, water white, grains outlined.
+    """A 2D configuration: gas orange, gas cut off from its source purple, water white, grains outlined.
 
     ``trapped`` (bool on the grid) is the cut-off gas.  Grains are drawn
     where ``moved_centres`` puts them (default ``centres``, default the
@@ -163,7 +163,7 @@ def section_circles(centres, radii, axis, position):
 
 
 def gas_section(ax, phi, grid, packing, axis=2, index=None, title=None, centres=None, moved_centres=None):
-    """A node plane of a 3D run: gas (phi < 0) blue, the grains' sections outlined (colours as ``gas_configuration``).
+    """A node plane of a 3D run: gas (phi < 0) orange, the grains' sections outlined (colours as ``gas_configuration``).
 
     The plane is node ``index`` along ``axis`` (default the middle one).
     ``centres`` are the original grain centres (default the packing's),

@@ -293,8 +293,8 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     the first percolating step starred.  ``gas_configurations``: one row
     per variant, the same ``STAGES`` steps in the columns (same C, same
     view: the part of the domain that holds grains), Pc in kPa and in
-    units of sigma'_v above each column; gas connected to its source blue,
-    cut-off gas orange, grains filled by their displacement since the start
+    units of sigma'_v above each column; gas connected to its source orange,
+    cut-off gas purple, grains filled by their displacement since the start
     (colour bar, micrometres), their start positions dashed, and a scale
     bar in micrometres.  None when a variant has no completed step.
     """
