@@ -607,7 +607,7 @@ def plot_configurations(runs, path, section_axis=2):
     ``section_axis``.
     """
     shown = sorted({0} | {r.shown_index for r in runs})
-    fig, axes = plot.figure_grid(len(runs), len(shown), width=3.0, height=2.8)
+    fig, axes = plot.figure_grid(len(runs), len(shown), width=3.0, height=3.2)
     for row, r in zip(axes, runs):
         for ax, index in zip(row, shown):
             phi = r.snapshot(index)
