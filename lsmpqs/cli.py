@@ -349,9 +349,10 @@ def main(argv=None):
     args = _parser().parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     if args.command == "paraview":
         return _paraview(args)
-    logger = logging.getLogger("lsmpqs")
-    if args.verbose and not any(isinstance(h, _StderrHandler) for h in logger.handlers):
-        logger.addHandler(_StderrHandler())
+    logger, handler, level = logging.getLogger("lsmpqs"), _StderrHandler(), None
+    if args.verbose:  # for this command only: main() may be called again in the same process
+        level = logger.level
+        logger.addHandler(handler)
         logger.setLevel(logging.DEBUG)
     try:
         _, records = _drain(args) if args.command == "drain" else _imbibe(args)
@@ -361,6 +362,10 @@ def main(argv=None):
     except KeyboardInterrupt:
         print(_stopped(args), file=sys.stderr)
         return 130
+    finally:
+        if level is not None:
+            logger.removeHandler(handler)
+            logger.setLevel(level)
     if records and not all(r.converged for r in records):
         print("warning: some steps did not come to rest (see NOT CONVERGED above)", file=sys.stderr)
     return 0

@@ -1,5 +1,6 @@
 """Progress of long steps: the heartbeat reports the step's own numbers, and only where it is wanted."""
 import io
+import logging
 import re
 
 import pytest
@@ -69,6 +70,10 @@ def test_verbose_prints_the_solver_log_and_quiet_nothing(packing_file, capsys):
     err = capsys.readouterr().err
     assert re.search(r"lsmpqs\.pqs: C=3 step \d+: moved", err), err  # every steady-state check
     assert "[  2/2] C =" in err
+    logger = logging.getLogger("lsmpqs")  # -v is for that command only, not for the rest of the process
+    assert logger.level == logging.NOTSET and not logger.handlers
+    assert _drain(packing_file, "--overwrite", "--quiet") == 0
+    assert capsys.readouterr().err == ""
 
 
 def test_quiet_and_progress_together_are_refused(packing_file, capsys):
