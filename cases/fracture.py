@@ -92,9 +92,10 @@ coupling = CouplingSettings(unbalanced_tolerance=p.unbalanced_tolerance, move_to
                             max_rounds=p.max_rounds, max_dem_steps=p.max_dem_steps)
 # an interface still creeping after max_time_steps is recorded as not converged (run files' /steps/converged)
 settings = scene.solver_settings(max_time_steps=p.max_time_steps)
-progress = {"auto": None, "on": True, "off": False}.get(p.progress)
-if p.progress not in ("auto", "on", "off"):
+PROGRESS = {"auto": None, "on": True, "off": False}
+if p.progress not in PROGRESS:
     raise ValueError(f"progress must be auto, on or off, got {p.progress!r}")
+progress = PROGRESS[p.progress]
 runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, coupling, settings,
                           resume=bool(p.resume), progress=progress)
 

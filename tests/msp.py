@@ -2,8 +2,6 @@
 
 The analytic values and the throat geometries are in ``lsmpqs.throats``.
 """
-import math
-
 import numpy as np
 
 from lsmpqs.throats import side, triangle_centres
