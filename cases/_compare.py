@@ -58,7 +58,6 @@ from dataclasses import dataclass, field
 import os
 import time
 
-import h5py
 import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
@@ -67,8 +66,10 @@ from lsmpqs import plot
 from lsmpqs.connectivity import face_mask, gas_connected_to_inlet
 from lsmpqs.grid import Grid
 from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
+from lsmpqs.io import RunFileError
 from lsmpqs.packing import Packing
 from lsmpqs.pqs import VACATED_SPACE
+from lsmpqs.results import Results
 from lsmpqs.scene import Scene
 from lsmpqs.run import drain
 
@@ -171,8 +172,7 @@ class Run:
 
     def snapshot(self, index):
         """phi after step ``index`` (the run must store every step: field_stride 1)."""
-        with h5py.File(self.path, "r") as run:
-            return run["snapshots"][f"{index:04d}"][...].astype(float)
+        return Results.read(self.path).phi(index).astype(float)
 
     def gas(self, index):
         """Gas connected to the inlet after step ``index``."""
@@ -185,20 +185,14 @@ def read_run(path, label, k0=None, wall_seconds=None):
     ``wall_seconds`` defaults to the time the file's steps record
     (equilibrations, forces, grain moves).
     """
-    with h5py.File(path, "r") as run:
-        steps = run["steps"]
-        if wall_seconds is None:
-            wall_seconds = float(sum(steps[name][...].sum() for name in ("wall_seconds", "forces_seconds",
-                                                                         "motion_seconds")))
-        attrs = run.attrs
-        grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
-                    tuple(float(o) for o in attrs["origin"]))
-        packing = Packing(run["packing/centres"][...], run["packing/radii"][...], run["packing/box"][...])
-        return Run(label=label, k0=k0, path=path, curvature=steps["curvature"][...],
-                   saturation=steps["water_saturation"][...], percolated=steps["percolated"][...].astype(bool),
-                   area=steps["interface_area"][...], converged=steps["converged"][...].astype(bool),
-                   moved=steps["moved"][...], centres=steps["centres"][...], packing=packing, grid=grid,
-                   wall_seconds=wall_seconds)
+    results = Results.read(path)
+    steps = results.steps
+    if wall_seconds is None:
+        wall_seconds = float(sum(steps[name].sum() for name in ("wall_seconds", "forces_seconds", "motion_seconds")))
+    return Run(label=label, k0=k0, path=path, curvature=results.curvature, saturation=results.water_saturation,
+               percolated=results.percolated, area=results.interface_area, converged=results.converged,
+               moved=steps["moved"], centres=steps["centres"], packing=results.packing, grid=results.grid,
+               wall_seconds=wall_seconds)
 
 
 def rcp_time_step_cap(voxels_per_radius):
@@ -218,12 +212,11 @@ def _complete(path, schedule):
     if not os.path.exists(path):
         return False
     try:
-        with h5py.File(path, "r") as run:
-            saved = np.asarray(run.attrs["schedule"])
-            return saved.shape == np.shape(schedule) and np.allclose(saved, schedule) \
-                and run["steps/curvature"].shape[0] == len(schedule)
-    except (OSError, KeyError):
+        results = Results.read(path)
+    except (OSError, RunFileError):
         return False
+    return results.schedule.shape == np.shape(schedule) and np.allclose(results.schedule, schedule) \
+        and results.completed
 
 
 def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigid_fraction=0.8, settings=None,

@@ -11,13 +11,13 @@ gas at three stages (PNG and PDF).
 import argparse
 import os
 
-import h5py
 import numpy as np
 
 from lsmpqs import plot
 from lsmpqs.outputs import add_units_arguments, write_case_outputs
 from lsmpqs.packing import cross_section, random_packing, write_text
 from lsmpqs.pqs import curvature_schedule
+from lsmpqs.results import Results
 from lsmpqs.run import drain
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -37,21 +37,19 @@ write_text(os.path.join(args.out, "packing.txt"), packing)
 # Drainage from C = 1 to 8 per unit length, in steps of 0.5
 run_path = os.path.join(args.out, "drainage.h5")
 schedule = curvature_schedule(1.0, 8.0, 0.5, +1)
-solver, records = drain(packing, schedule, args.voxels_per_radius, out=run_path)
+drain(packing, schedule, args.voxels_per_radius, out=run_path)
 
 # Figure: C-Sw curve, gas at the first step, half-way and at percolation
-curvature = np.array([r.curvature for r in records])
-saturation = np.array([r.water_saturation for r in records])
-percolated = np.array([r.percolated for r in records])
-first = int(np.argmax(percolated)) if percolated.any() else len(records) - 1
+results = Results.read(run_path)
+curvature, saturation, percolated = results.curvature, results.water_saturation, results.percolated
+first = int(np.argmax(percolated)) if percolated.any() else len(curvature) - 1
 shown = [0, first // 2, first]
 fig, axes = plot.figure(4)
 plot.capillary_curve(axes[0], curvature, saturation, percolated, label="fixed grains")
 axes[0].set_title("drainage", fontsize=9)
-with h5py.File(run_path, "r") as run:
-    for ax, index in zip(axes[1:], shown):
-        plot.gas_configuration(ax, run["snapshots"][f"{index:04d}"][...], solver.grid, packing,
-                               title=f"C = {curvature[index]:.2f}, Sw = {saturation[index]:.2f}")
+for ax, index in zip(axes[1:], shown):
+    plot.gas_configuration(ax, results.phi(index), results.grid, packing,
+                           title=f"C = {curvature[index]:.2f}, Sw = {saturation[index]:.2f}")
 figure_path = os.path.join(args.out, "drainage.png")
 plot.save(fig, figure_path)
 

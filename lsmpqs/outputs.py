@@ -13,7 +13,7 @@ import os
 
 import numpy as np
 
-from .io import RunFile
+from .results import Results
 
 PC_SW_COLUMNS = ("variant", "C (1/m)", "Pc (Pa)", "Sw", "percolated", "converged")
 UNIT_RADIUS_M = 1e-6   # default physical size of a case's unit length: the report's r_min (section 4)
@@ -69,8 +69,7 @@ def write_pc_sw(path, runs, length_unit_m, gamma):
     _check_units(length_unit_m, gamma)
     rows = []
     for variant, run_path in runs.items():
-        with RunFile.open(run_path, "r") as run:
-            rows += pc_sw_rows(variant, run.steps(), length_unit_m, gamma)
+        rows += pc_sw_rows(variant, Results.read(run_path).steps, length_unit_m, gamma)
     with open(path, "w", newline="") as table:
         writer = csv.writer(table)
         writer.writerow(PC_SW_COLUMNS)

@@ -15,16 +15,15 @@ import sys
 import time
 import uuid
 
-import h5py
 import numpy as np
 
 from lsmpqs import plot
 from lsmpqs.connectivity import gas_connected_to_inlet
-from lsmpqs.grid import Grid
 from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
 from lsmpqs.patterns import gas_pattern
 from lsmpqs.pqs import PQSSolver
+from lsmpqs.results import Results
 from lsmpqs.step import curvature_step
 from lsmpqs.progress import Heartbeat, wanted
 
@@ -203,18 +202,17 @@ def _load_dem_state(out, state):
 
 def timing(path):
     """Seconds a run file's steps spent in the interface, forces, grain motion (DEM) and I/O."""
-    with RunFile.open(path, "r") as run:
-        steps = run.steps()
-        io = float(run.attrs.get("io_seconds", 0.0))
+    results = Results.read(path)
+    steps, io = results.steps, float(results.attributes.get("io_seconds", 0.0))
     return {"interface": float(steps["wall_seconds"].sum()), "forces": float(steps["forces_seconds"].sum()),
             "dem": float(steps["motion_seconds"].sum()), "io": io}
 
 
 def _final_pattern(path):
     """Gas pattern of a run file's last completed step."""
-    with h5py.File(path, "r") as run:
-        phi, source = run["fields/phi"][...], run["fields/gas_source"][...] < 0
-        return gas_pattern(phi < 0, source, float(run.attrs["spacing"]))
+    results = Results.read(path)
+    fields = results.fields()
+    return gas_pattern(fields["phi"] < 0, fields["gas_source"] < 0, results.grid.spacing)
 
 
 FURTHER = 2.0        # r_min: gas that reaches this much further than where it started has invaded
@@ -235,14 +233,13 @@ def report(paths, length_unit, r_min, log=print):
     """
     scale = length_unit / r_min
     summary, failures = {}, {}
+    results = {name: Results.read(path) for name, path in paths.items()}
+    for name, result in results.items():
+        if FAILURE in result.attributes:
+            failures[name] = str(result.attributes[FAILURE])
     for name, path in paths.items():
-        with RunFile.open(path, "r") as run:
-            if FAILURE in run.attrs:
-                failures[name] = str(run.attrs[FAILURE])
-    for name, path in paths.items():
-        with RunFile.open(path, "r") as run:
-            steps, effects = run.steps(), json.loads(run.attrs["effects"])
-            start = run.packing().centres
+        steps, effects = results[name].steps, json.loads(results[name].attributes["effects"])
+        start = results[name].packing.centres
         log(f"{name:>7}: effects {', '.join(effects)}")
         if not len(steps["curvature"]):
             if failures:
@@ -366,12 +363,7 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
 
 def _snapshots(path):
     """Steps, phi per step, the source, grid and initial packing of a run file."""
-    with RunFile.open(path, "r") as run:
-        steps, packing = run.steps(), run.packing()
-        attrs = run.attrs
-        grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
-                    tuple(float(o) for o in attrs["origin"]))
-    with h5py.File(path, "r") as h5:
-        phi = [h5["snapshots"][f"{k:04d}"][...] for k in range(len(steps["curvature"]))]
-        source = h5["fields/gas_source"][...] < 0
-    return {"steps": steps, "phi": phi, "source": source, "grid": grid, "packing": packing}
+    results = Results.read(path)
+    phi = [results.phi(k) for k in range(len(results.curvature))]
+    source = results.fields()["gas_source"] < 0
+    return {"steps": results.steps, "phi": phi, "source": source, "grid": results.grid, "packing": results.packing}

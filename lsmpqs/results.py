@@ -1,0 +1,99 @@
+"""What a run produced, read back from its run file: named per-step arrays, fields on demand.
+
+In the manner of PoreSpy's results objects: attributes with names, not
+dataset paths.  Every reader of run files outside ``lsmpqs.io`` goes through
+``Results.read``, so the committed-steps rule, the checksums and the file
+layout are dealt with in one place.
+
+    results = Results.read("runs/demo/drainage.h5")
+    results.curvature, results.water_saturation, results.percolated
+    results.capillary_pressure(length_unit_m=1e-6, gamma=0.05)   # Pa
+    results.phi(3)           # phi after step 3, as stored (float32)
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .grid import Grid
+from .io import RunFile
+from .packing import Packing
+
+
+@dataclass(frozen=True)
+class Results:
+    """The completed steps of one run file.
+
+    Attributes
+    ----------
+    path : str
+    process : {'drainage', 'imbibition'}
+    schedule : ndarray
+        The curvatures the run was asked to go through (1 / length unit).
+    steps : dict of ndarray
+        Every per-step array of the file by name (``io`` lists them): the
+        ``StepRecord`` fields, and per grain ``centres`` (steps x N x d),
+        ``forces``, ``gas_fraction``, ``moved`` and any extras of the grain model.
+    packing : Packing
+        The packing at the start of the run.
+    grid : Grid
+    attributes : dict
+        The file's root attributes (``io`` lists them; a coupled case adds its own,
+        such as ``effects`` and ``failure``).
+    """
+
+    path: str
+    process: str
+    schedule: np.ndarray
+    steps: dict
+    packing: Packing
+    grid: Grid
+    attributes: dict
+
+    @classmethod
+    def read(cls, path):
+        """The results of the run file at ``path`` (its committed steps only)."""
+        with RunFile.open(path, "r") as run:
+            attrs = run.attrs
+            grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
+                        tuple(float(o) for o in attrs["origin"]))
+            return cls(path=path, process=str(attrs["process"]), schedule=run.schedule, steps=run.steps(),
+                       packing=run.packing(), grid=grid, attributes=dict(attrs))
+
+    @property
+    def curvature(self):
+        return self.steps["curvature"]
+
+    @property
+    def water_saturation(self):
+        return self.steps["water_saturation"]
+
+    @property
+    def percolated(self):
+        return self.steps["percolated"].astype(bool)
+
+    @property
+    def converged(self):
+        return self.steps["converged"].astype(bool)
+
+    @property
+    def interface_area(self):
+        return self.steps["interface_area"]
+
+    @property
+    def completed(self):
+        """Has the run gone through its whole schedule?"""
+        return len(self.curvature) == len(self.schedule)
+
+    def capillary_pressure(self, length_unit_m, gamma):
+        """Pc = gamma C / length unit per step, in Pa (``gamma`` in N/m, the length unit in m)."""
+        return gamma * self.curvature / length_unit_m
+
+    def phi(self, step):
+        """phi after completed step ``step`` (a snapshot of the file, float32)."""
+        with RunFile.open(self.path, "r") as run:
+            return run.snapshot(step)
+
+    def fields(self):
+        """phi, psi, water_lock, gas_lock (and gas_source, if any) after the last completed step."""
+        with RunFile.open(self.path, "r") as run:
+            return run.fields()

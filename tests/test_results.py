@@ -1,0 +1,55 @@
+"""Results read back from a run file are what the run computed, step for step and bit for bit."""
+import numpy as np
+import pytest
+
+from lsmpqs import Packing
+from lsmpqs.io import RunFileError
+from lsmpqs.results import Results
+from lsmpqs.run import drain
+
+PACKING = Packing([[0.0, 0.0], [0.0, 2.6]], [1.0, 1.0], [[-3.0, 0.0], [3.0, 2.6]])
+SCHEDULE = np.array([1.5, 2.5, 3.5])
+
+
+@pytest.fixture(scope="module")
+def drained(tmp_path_factory):
+    path = str(tmp_path_factory.mktemp("results") / "run.h5")
+    solver, records = drain(PACKING, SCHEDULE, 6, out=path, progress=False)
+    return path, solver, records
+
+
+def test_per_step_arrays_are_the_step_records(drained):
+    path, _, records = drained
+    results = Results.read(path)
+    assert results.process == "drainage" and results.completed
+    assert np.array_equal(results.schedule, SCHEDULE)
+    for name in ("curvature", "water_saturation", "interface_area"):
+        assert np.array_equal(getattr(results, name), [getattr(r, name) for r in records]), name
+    assert np.array_equal(results.percolated, [r.percolated for r in records])
+    assert np.array_equal(results.converged, [r.converged for r in records])
+    assert results.percolated.dtype == bool
+    # fixed grains: every step's centres are the packing's
+    assert np.array_equal(results.steps["centres"][-1], PACKING.centres)
+
+
+def test_fields_grid_and_snapshots_are_the_solvers(drained):
+    path, solver, _ = drained
+    results = Results.read(path)
+    assert results.grid == solver.grid
+    assert np.array_equal(results.packing.radii, PACKING.radii)
+    assert np.array_equal(results.fields()["phi"], solver.phi)
+    # snapshots are stored as float32: the last one is the final phi rounded to float32
+    assert np.array_equal(results.phi(len(SCHEDULE) - 1), solver.phi.astype(np.float32))
+
+
+def test_capillary_pressure_is_young_laplace(drained):
+    results = Results.read(drained[0])
+    length_unit, gamma = 1e-6, 0.05  # m, N/m
+    assert np.allclose(results.capillary_pressure(length_unit, gamma), gamma * SCHEDULE / length_unit, rtol=1e-15)
+
+
+def test_a_missing_snapshot_or_file_is_a_clear_error(drained, tmp_path):
+    with pytest.raises(RunFileError, match="no snapshot of step 7"):
+        Results.read(drained[0]).phi(7)
+    with pytest.raises((OSError, RunFileError)):
+        Results.read(str(tmp_path / "absent.h5"))
