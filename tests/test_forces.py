@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 
 from lsmpqs import Grid, Packing, PQSSolver
 from lsmpqs import forces
-from lsmpqs.forces import GrainForces, grain_forces
+from lsmpqs.forces import GrainForces, grain_forces, quadrature, sampling
 from lsmpqs.geometry import mask_level_set
 
 CAP_TOLERANCE = 0.01        # the issue: closed forms within 1 %
@@ -232,7 +232,7 @@ def test_grains_not_touching_gas_feel_exactly_nothing():
 def test_effects_not_asked_for_are_zero_and_not_computed(monkeypatch):
     phi, grid, packing = two_grain_scene()
     calls = []
-    real = forces.sample_surface
+    real = sampling.sample_surface
 
     def recording(*args):
         calls.append(args[13:15])          # want_rim, want_line
@@ -350,8 +350,8 @@ def test_fold_and_multilinear_match_scipy_with_mirror_boundaries(dim):
     sign = np.empty(dim)
     ours = []
     for p in points:
-        forces.fold_into_grid(p, np.array(grid.origin), grid.spacing, np.array(shape), u, sign)
-        ours.append(forces.multilinear(values.ravel(), np.array(shape), u))
+        sampling.fold_into_grid(p, np.array(grid.origin), grid.spacing, np.array(shape), u, sign)
+        ours.append(sampling.multilinear(values.ravel(), np.array(shape), u))
     reference = ndimage.map_coordinates(values, grid.to_voxel(points).T, order=1, mode="mirror")
     assert np.allclose(ours, reference, atol=1e-12)
 
@@ -382,7 +382,7 @@ def slow_unmasked_excess(phi, psi, tolerance, layers):
 def test_unmasked_excess_matches_a_slow_reference():
     phi, grid, packing, _ = cap_scene(2, math.radians(60.0), 0.1)
     psi = mask_level_set(packing, grid, reach=1.0)
-    fast = forces.unmasked_excess(phi.ravel(), psi.ravel(), np.array(grid.shape), 1e-9, 2).reshape(grid.shape)
+    fast = sampling.unmasked_excess(phi.ravel(), psi.ravel(), np.array(grid.shape), 1e-9, 2).reshape(grid.shape)
     slow = slow_unmasked_excess(phi, psi, 1e-9, 2)
     assert np.allclose(fast, slow, atol=1e-12)
     assert (fast <= phi - psi + 1e-12).all()       # masked nodes only ever get gas values
@@ -394,14 +394,14 @@ def test_surface_sampling_matches_a_numpy_reference():
     dx = grid.spacing
     psi = mask_level_set(packing, grid, reach=1.0)
     shape = np.array(grid.shape)
-    excess = forces.unmasked_excess(phi.ravel(), psi.ravel(), shape, forces.MASK_TOLERANCE * dx,
+    excess = sampling.unmasked_excess(phi.ravel(), psi.ravel(), shape, forces.MASK_TOLERANCE * dx,
                                     forces.UNMASK_LAYERS)
-    normals, _ = forces.unit_sphere_quadrature(2, 400)
+    normals, _ = quadrature.unit_sphere_quadrature(2, 400)
     m = len(normals)
     gas, exposure, density, gradient = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 2))
     contact = forces._contact_parameters(dx)
     shells = np.array(forces.SHELLS) * dx
-    forces.sample_surface(excess, shape, np.array(grid.origin), dx, packing.centres, packing.radii, 0,
+    sampling.sample_surface(excess, shape, np.array(grid.origin), dx, packing.centres, packing.radii, 0,
                           np.array([0]), normals, shells, contact, forces.EXPOSURE_WIDTH * dx, forces.STEP * dx,
                           False, False, gas, exposure, density, gradient)
     e1, e2 = (ndimage.map_coordinates(excess.reshape(grid.shape),
