@@ -90,7 +90,7 @@ sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.forces import grain_forces  # noqa: E402
-from lsmpqs.packing import random_packing  # noqa: E402
+from lsmpqs.generators import random_packing  # noqa: E402
 from lsmpqs.throats import (haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat,  # noqa: E402
                             throat_2d)
 

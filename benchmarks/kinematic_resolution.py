@@ -30,7 +30,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "cases"))
 import _compare  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule, plot  # noqa: E402
-from lsmpqs.packing import random_close_packing  # noqa: E402
+from lsmpqs.generators import random_close_packing  # noqa: E402
 
 SIDE, SOLID_FRACTION, K0, RIGID_FRACTION = 5.0, 0.6, 0.3, 0.8
 SCHEDULE = curvature_schedule(3.0, 11.0, 1.0, +1)

@@ -25,7 +25,7 @@ import numpy as np
 
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule
 from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage
-from lsmpqs.packing import random_packing
+from lsmpqs.generators import random_packing
 from lsmpqs.throats import three_sphere_throat, throat_2d
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")

@@ -39,7 +39,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import _compare  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.packing import cross_section, random_close_packing, remove_near, write_text  # noqa: E402
+from lsmpqs.packing import write_text  # noqa: E402
+from lsmpqs.generators import cross_section, random_close_packing, remove_near  # noqa: E402
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_section", help="folder for run files and figures")

@@ -46,7 +46,7 @@ def demo_run(path):
     import _compare
     from lsmpqs.grains import KinematicGrains
     from lsmpqs.kinematic import KinematicRule
-    from lsmpqs.packing import cross_section, random_close_packing, remove_near
+    from lsmpqs.generators import cross_section, random_close_packing, remove_near
     from lsmpqs.pqs import curvature_schedule
     from lsmpqs.run import drain
 

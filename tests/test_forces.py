@@ -432,7 +432,7 @@ import numpy as np
 sys.path.insert(0, sys.argv[1])
 from test_forces import masked, node_coordinates
 from lsmpqs import Grid, forces
-from lsmpqs.packing import random_close_packing
+from lsmpqs.generators import random_close_packing
 packing = random_close_packing(4.0, 3, solid_fraction=0.6, seed=1)
 grid = Grid.for_box(packing.box, 0.2)
 x = node_coordinates(grid)

@@ -34,8 +34,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 import _compare  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.grid import Grid  # noqa: E402
-from lsmpqs.packing import (HCP_PLANE_NORMALS, Packing, cross_section, hcp_packing,  # noqa: E402
-                            random_close_packing, remove_near, triangular_lattice)
+from lsmpqs.packing import Packing  # noqa: E402
+from lsmpqs.generators import (HCP_PLANE_NORMALS, cross_section, hcp_packing, random_close_packing,  # noqa: E402
+                               remove_near, triangular_lattice)
 
 LATTICE_HALF_GAP = 0.2          # 2 nodes across each half-gap at 10 voxels per radius; 1/h = 5
 LATTICE_K0 = (0.1, 0.2)         # 1 and 2 grid spacings

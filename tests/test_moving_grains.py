@@ -14,7 +14,8 @@ from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.grains import KinematicGrains
 from lsmpqs.step import curvature_step
 from lsmpqs.kinematic import KinematicRule
-from lsmpqs.packing import Packing, triangular_lattice
+from lsmpqs.packing import Packing
+from lsmpqs.generators import triangular_lattice
 from lsmpqs.pqs import PQSSolver, curvature_schedule
 from lsmpqs.run import run_schedule
 

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from lsmpqs import Packing, PackingError, PQSSolver, SolverSettings
-from lsmpqs.packing import random_packing
+from lsmpqs.generators import random_packing
 from lsmpqs.pqs import BUFFER
 from lsmpqs.resolution import ResolutionWarning, check_schedule, narrow_throats
 from lsmpqs.run import run_schedule
