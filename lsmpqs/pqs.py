@@ -452,11 +452,7 @@ class PQSSolver:
         dx = self.grid.spacing
         start = time.perf_counter()
         timing = {"levelset": 0.0, "reinit": 0.0, "connectivity": 0.0}
-        dt = cfl_time_step(curvature, dx, self.grid.dim, s.cfl)
-        travel_per_step = (abs(curvature) + 1.0 / dx) * dt
-        interval = max(1, int(CHECK_TRAVEL * dx / travel_per_step))
-        driving = max(abs(curvature), 1.0 / self.packing.radii.max())
-        threshold = s.speed_tolerance * driving * interval * dt / dx
+        dt, interval, threshold, max_steps = self._march_parameters(curvature)
         strides = self.layout.strides
         drainage_jumps = s.morphological_start and curvature > max(self.last_curvature, 0.0)
         if drainage_jumps:
@@ -470,7 +466,6 @@ class PQSSolver:
         cycle_start, cycle_steps, cycle_saturation = None, 0, np.nan
         saturation = self.water_saturation()
         steps, updates, converged, moved = 0, 0, False, np.inf
-        max_steps = s.max_time_steps or int(TIME_STEPS_PER_VOXEL2 * self.voxels_per_radius ** 2)
         if self.heartbeat is not None:
             self.heartbeat.start(curvature, max_steps)
         while steps < max_steps:
@@ -506,17 +501,10 @@ class PQSSolver:
                 previous = current.copy()
                 continue
             if cycle_start is not None and not relocked:
-                moved = interface_displacement(cycle_start, current, band, strides, lower, upper, dx)
-                cycle_change = abs(saturation - cycle_saturation)
-                cycle_threshold = threshold * cycle_steps / interval
-                mean_motion = np.nan
-                if moved < REINIT_NUDGE:  # in spacings: swept volume over area
-                    mean_motion = cycle_change * self._pore_volume / (max(self.interface_area(), 1e-300) * dx)
-                LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
-                          "below %.3g), dSw %.3g", cycle_steps, moved, mean_motion, cycle_threshold, cycle_change)
-                if (moved < cycle_threshold and cycle_change < s.saturation_tolerance) or \
-                        mean_motion < MEAN_FRACTION * cycle_threshold:
-                    converged = True
+                converged, moved = self._cycle_at_rest(cycle_start, current, band, lower, upper,
+                                                       threshold * cycle_steps / interval,
+                                                       abs(saturation - cycle_saturation), cycle_steps)
+                if converged:
                     break
             cycle_start, cycle_steps, cycle_saturation = current.copy(), 0, saturation
             if drainage_jumps and drift > CHECK_TRAVEL and saturation < invaded_at - s.saturation_tolerance:
@@ -539,3 +527,32 @@ class PQSSolver:
             percolated=spans, time_steps=steps, node_updates=updates, converged=converged,
             wall_seconds=time.perf_counter() - start, levelset_seconds=timing["levelset"],
             reinit_seconds=timing["reinit"], connectivity_seconds=timing["connectivity"])
+
+    def _march_parameters(self, curvature):
+        """Time step, time steps per check interval, the interval's rest threshold (node spacings), step cap."""
+        s = self.settings
+        dx = self.grid.spacing
+        dt = cfl_time_step(curvature, dx, self.grid.dim, s.cfl)
+        travel_per_step = (abs(curvature) + 1.0 / dx) * dt
+        interval = max(1, int(CHECK_TRAVEL * dx / travel_per_step))
+        driving = max(abs(curvature), 1.0 / self.packing.radii.max())
+        threshold = s.speed_tolerance * driving * interval * dt / dx
+        max_steps = s.max_time_steps or int(TIME_STEPS_PER_VOXEL2 * self.voxels_per_radius ** 2)
+        return dt, interval, threshold, max_steps
+
+    def _cycle_at_rest(self, cycle_start, current, band, lower, upper, cycle_threshold, cycle_change, cycle_steps):
+        """The test across reinitialisations (see ``equilibrate``): (at rest, largest edge motion in spacings).
+
+        Compares the state just before this reinitialisation with the state
+        just before the previous one.
+        """
+        dx = self.grid.spacing
+        moved = interface_displacement(cycle_start, current, band, self.layout.strides, lower, upper, dx)
+        mean_motion = np.nan
+        if moved < REINIT_NUDGE:  # in spacings: swept volume over area
+            mean_motion = cycle_change * self._pore_volume / (max(self.interface_area(), 1e-300) * dx)
+        LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
+                  "below %.3g), dSw %.3g", cycle_steps, moved, mean_motion, cycle_threshold, cycle_change)
+        at_rest = (moved < cycle_threshold and cycle_change < self.settings.saturation_tolerance) or \
+            mean_motion < MEAN_FRACTION * cycle_threshold
+        return at_rest, moved
