@@ -162,3 +162,23 @@ def _without_skip(solver):
         solver._phases_without_news = None
         return update()
     return every_time
+
+
+def test_dilation_and_connectivity_are_scipys_reference_operations():
+    # dilate is d one-dimensional maximum filters and connected_to a table lookup by label; both must
+    # give node for node what a binary dilation by the 3^d cube and np.isin on the labels give
+    from lsmpqs.connectivity import connected_to, dilate
+
+    rng = np.random.default_rng(5)
+    for shape in ((40, 31), (17, 23, 19)):
+        phase = ndimage.gaussian_filter(rng.standard_normal(shape), 1.5) > 0.1  # blobs touching the faces
+        cube = ndimage.generate_binary_structure(len(shape), len(shape))
+        assert np.array_equal(dilate(phase), ndimage.binary_dilation(phase, structure=cube))
+        seeds = np.zeros(shape, dtype=bool)
+        seeds[0] = True
+        for full in (False, True):
+            labels, _ = ndimage.label(phase, structure=cube if full else None)
+            touching = np.unique(labels[seeds])
+            expected = np.isin(labels, touching[touching > 0])
+            assert expected.any() and not expected.all()
+            assert np.array_equal(connected_to(phase, seeds, full_connectivity=full), expected)
