@@ -55,6 +55,7 @@ crack plane
     such gap, a diffuse loosening across many.
 """
 from dataclasses import dataclass, field
+from functools import cached_property
 import os
 import time
 
@@ -170,9 +171,14 @@ class Run:
         """Skeleton tips at percolation (or the last step) per unit gas volume."""
         return self.branches / self.gas_volume
 
+    @cached_property
+    def results(self):
+        """The run file read back (once)."""
+        return Results.read(self.path)
+
     def snapshot(self, index):
         """phi after step ``index`` (the run must store every step: field_stride 1)."""
-        return Results.read(self.path).phi(index).astype(float)
+        return self.results.phi(index).astype(float)
 
     def gas(self, index):
         """Gas connected to the inlet after step ``index``."""

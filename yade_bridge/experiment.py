@@ -200,17 +200,15 @@ def _load_dem_state(out, state):
     return done
 
 
-def timing(path):
-    """Seconds a run file's steps spent in the interface, forces, grain motion (DEM) and I/O."""
-    results = Results.read(path)
+def timing(results):
+    """Seconds a run's steps spent in the interface, forces, grain motion (DEM) and I/O (from its ``Results``)."""
     steps, io = results.steps, float(results.attributes.get("io_seconds", 0.0))
     return {"interface": float(steps["wall_seconds"].sum()), "forces": float(steps["forces_seconds"].sum()),
             "dem": float(steps["motion_seconds"].sum()), "io": io}
 
 
-def _final_pattern(path):
-    """Gas pattern of a run file's last completed step."""
-    results = Results.read(path)
+def _final_pattern(results):
+    """Gas pattern of a run's last completed step (from its ``Results``)."""
     fields = results.fields()
     return gas_pattern(fields["phi"] < 0, fields["gas_source"] < 0, results.grid.spacing)
 
@@ -246,7 +244,7 @@ def report(paths, length_unit, r_min, log=print):
                 log(f"{name:>7}: no completed step")
                 continue
             raise RuntimeError(f"{path} has no completed step")
-        pattern, t = _final_pattern(path), timing(path)
+        pattern, t = _final_pattern(results[name]), timing(results[name])
         displaced = float(np.linalg.norm(steps["centres"][-1] - start, axis=1).max()) * scale
         summary[name] = {"reach": pattern.reach * scale, "branches": pattern.branches,
                          "gas_area": pattern.volume * scale ** 2, "trapped_area": pattern.trapped_volume * scale ** 2,
