@@ -40,6 +40,7 @@ import numpy as np
 
 from . import __version__
 from .grains import GRAIN_FIELDS, FixedGrains, from_json
+from .grid import Grid
 from .packing import Packing
 from .pqs import PQSSolver, StepRecord
 from .settings import SolverSettings
@@ -203,6 +204,12 @@ class RunFile:
         if step is None:
             return packing
         return packing.moved(self.steps()["centres"][step])
+
+    def grid(self):
+        """The solver's grid, from the attributes shape, spacing and origin."""
+        attrs = self._h5.attrs
+        return Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
+                    tuple(float(o) for o in attrs["origin"]))
 
     def settings(self):
         """The solver settings of this run."""

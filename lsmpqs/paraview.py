@@ -44,7 +44,6 @@ from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLUnstructuredGridWri
 
 from .connectivity import face_mask, gas_connected_to_inlet, parse_face, water_connected_to_outlet
 from .geometry import mask_level_set
-from .grid import Grid
 from .io import RunFile
 from .pqs import BUFFER
 
@@ -136,8 +135,7 @@ class _RunReader:
     def __init__(self, run_file):
         self.run_file = run_file
         attrs = run_file.attrs
-        self.grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
-                         tuple(float(o) for o in attrs["origin"]))
+        self.grid = run_file.grid()
         self.steps = run_file.steps()
         self.start = run_file.packing()
         self.outlet = parse_face(attrs["outlet"], self.grid.dim)

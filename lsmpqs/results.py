@@ -53,11 +53,8 @@ class Results:
     def read(cls, path):
         """The results of the run file at ``path`` (its committed steps only)."""
         with RunFile.open(path, "r") as run:
-            attrs = run.attrs
-            grid = Grid(tuple(int(n) for n in attrs["shape"]), float(attrs["spacing"]),
-                        tuple(float(o) for o in attrs["origin"]))
-            return cls(path=path, process=str(attrs["process"]), schedule=run.schedule, steps=run.steps(),
-                       packing=run.packing(), grid=grid, attributes=dict(attrs))
+            return cls(path=path, process=str(run.attrs["process"]), schedule=run.schedule, steps=run.steps(),
+                       packing=run.packing(), grid=run.grid(), attributes=dict(run.attrs))
 
     @property
     def curvature(self):
