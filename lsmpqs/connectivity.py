@@ -79,7 +79,7 @@ def dilate(region):
 
     The 3^d cube is one node along each axis in turn, so this is d
     one-dimensional maximum filters: the same nodes as a binary dilation by
-    the cube, in two thirds of its time.
+    the cube, computed more cheaply.
     """
     grown = np.asarray(region, dtype=bool).view(np.uint8)
     for axis in range(grown.ndim):
