@@ -69,7 +69,7 @@ from lsmpqs.grid import Grid
 from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
 from lsmpqs.io import RunFileError
 from lsmpqs.packing import Packing
-from lsmpqs.pqs import VACATED_SPACE
+from lsmpqs.vacated import VACATED_SPACE
 from lsmpqs.results import Results
 from lsmpqs.scene import Scene
 from lsmpqs.run import drain

@@ -13,11 +13,10 @@ import os
 
 import numpy as np
 
-from lsmpqs import plot
+from lsmpqs import curvature_schedule, plot
 from lsmpqs.outputs import add_units_arguments, write_case_outputs
 from lsmpqs.packing import write_text
 from lsmpqs.generators import cross_section, random_packing
-from lsmpqs.pqs import curvature_schedule
 from lsmpqs.results import Results
 from lsmpqs.run import drain
 

@@ -52,7 +52,7 @@ from lsmpqs import Packing  # noqa: E402
 from lsmpqs.grid import Grid  # noqa: E402
 from lsmpqs.injection import pore_injection  # noqa: E402
 from lsmpqs.outputs import write_case_outputs  # noqa: E402
-from lsmpqs.pqs import curvature_schedule  # noqa: E402
+from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.scene import Scene  # noqa: E402
 from yade_bridge import experiment  # noqa: E402
 from yade_bridge.coupling import CouplingSettings  # noqa: E402

@@ -47,7 +47,7 @@ def demo_run(path):
     from lsmpqs.grains import KinematicGrains
     from lsmpqs.kinematic import KinematicRule
     from lsmpqs.generators import cross_section, random_close_packing, remove_near
-    from lsmpqs.pqs import curvature_schedule
+    from lsmpqs import curvature_schedule
     from lsmpqs.run import drain
 
     side = 10.0

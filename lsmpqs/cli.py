@@ -26,8 +26,9 @@ from .memory import check_schedule_length
 from .packing import Packing, PackingError, read_text
 from .grains import FixedGrains, KinematicGrains
 from .kinematic import KinematicRule
-from .pqs import VACATED_SPACE, parse_schedule
-from .run import drain, imbibe, resume
+from .vacated import VACATED_SPACE
+from .schedule import parse_schedule
+from .run import drain, grain_model, imbibe, resume
 from .settings import SolverSettings
 
 
@@ -216,7 +217,7 @@ def _check_resumable(args, packing, schedule, settings, grains):
     """--resume continues only the run these arguments describe: every difference is named."""
     with RunFile.open(args.out, "r") as run_file:
         attrs = run_file.attrs
-        run_file.grains()  # a model lsmpqs can continue
+        grain_model(run_file)  # a model lsmpqs can continue
         saved = run_file.packing()
         differences = []
         if saved.dim != packing.dim:
@@ -355,7 +356,7 @@ def main(argv=None):
         logger.addHandler(handler)
         logger.setLevel(logging.DEBUG)
     try:
-        _, records = _drain(args) if args.command == "drain" else _imbibe(args)
+        results = _drain(args) if args.command == "drain" else _imbibe(args)
     except (PackingError, RunFileError, ValueError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -366,6 +367,6 @@ def main(argv=None):
         if level is not None:
             logger.removeHandler(handler)
             logger.setLevel(level)
-    if records and not all(r.converged for r in records):
+    if not results.converged.all():
         print("warning: some steps did not come to rest (see NOT CONVERGED above)", file=sys.stderr)
     return 0

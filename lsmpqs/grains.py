@@ -8,44 +8,13 @@ centres)`` what the step did (grains moved, extras for the run file).
 ``FixedGrains`` and ``KinematicGrains`` live here; the DEM model is
 ``yade_bridge.coupling.DemGrains``.
 """
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 import json
 
 import numpy as np
 
 from .forces import grain_forces
 from .kinematic import KinematicRule
-
-
-@dataclass(frozen=True)
-class GrainStep:
-    """Per-grain results of one curvature step.
-
-    Attributes
-    ----------
-    centres : ndarray, shape (N, d)
-        Grain centres at the end of the step.
-    forces : ndarray, shape (N, d)
-        Gas-pressure plus surface-tension force on each grain (packing units;
-        per unit depth in 2D) at the step's converged interface.
-    gas_fraction : ndarray, shape (N,)
-        Gas-covered fraction of each grain's surface.
-    moved : int
-        Grain moves made during the step (summed over re-equilibrations).
-    forces_seconds, motion_seconds : float
-        Time spent integrating forces and moving grains (rule or DEM).
-    extras : dict of str to float
-        Further per-step numbers a grain model reports (the DEM's steps and
-        wall stresses, say); each becomes a ``/steps/<name>`` dataset.
-    """
-
-    centres: np.ndarray
-    forces: np.ndarray
-    gas_fraction: np.ndarray
-    moved: int
-    forces_seconds: float = 0.0
-    motion_seconds: float = 0.0
-    extras: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -126,5 +95,3 @@ def from_json(text):
         return KinematicGrains(rule=rule, **spec)
     raise ValueError(f"run file grain model '{name}' cannot be continued by lsmpqs alone")
 
-
-GRAIN_FIELDS = [f.name for f in fields(GrainStep) if f.name != "extras"]

@@ -31,7 +31,7 @@ a killed process leaves on disk what the last flush wrote.  Readers and
 ``--resume`` go by ``committed_steps`` and ignore anything written after it
 (opening a file for appending deletes it).
 """
-from dataclasses import asdict, fields
+from dataclasses import asdict
 import json
 import time
 
@@ -39,15 +39,13 @@ import h5py
 import numpy as np
 
 from . import __version__
-from .grains import GRAIN_FIELDS, FixedGrains, from_json
 from .grid import Grid
 from .packing import Packing
-from .pqs import PQSSolver, StepRecord
+from .records import GRAIN_FIELDS, STEP_FIELDS
 from .settings import SolverSettings
 
 FORMAT = "lsmpqs-run-2"
 OLD_FORMAT = "lsmpqs-run-1"  # fields overwritten in place: read, not continued
-STEP_FIELDS = [f.name for f in fields(StepRecord)]
 STATE_FIELDS = ("phi", "water_lock", "gas_lock")
 ROOT_ATTRS = ("process", "inlet", "outlet", "voxels_per_radius", "settings", "grains", "spacing", "origin",
               "shape", "schedule", "field_stride")
@@ -70,9 +68,8 @@ class RunFile:
         return self._h5.filename
 
     @classmethod
-    def create(cls, path, solver, process, schedule, field_stride=1, grains=None):
-        """A new run file for ``solver`` and a grain model (default ``FixedGrains()``); overwrites ``path``."""
-        grains = grains or FixedGrains()
+    def create(cls, path, solver, process, schedule, grains, field_stride=1):
+        """A new run file for ``solver`` and a grain model (``lsmpqs.grains``); overwrites ``path``."""
         h5 = h5py.File(path, "w")
         grid = solver.grid
         h5.attrs.update({
@@ -219,28 +216,9 @@ class RunFile:
             raise RunFileError(f"{self.path}: the attribute 'settings' is not valid solver settings: {error}") \
                 from None
 
-    def grains(self):
-        """The grain model of this run (fixed or kinematic)."""
-        try:
-            return from_json(self._h5.attrs["grains"])
-        except (ValueError, TypeError, KeyError) as error:
-            raise RunFileError(f"{self.path}: the attribute 'grains' is not a grain model lsmpqs can continue "
-                               f"({type(error).__name__}: {error})") from None
-
-    def solver(self, settings=None):
-        """A solver standing at the last completed step of this run."""
-        attrs = self._h5.attrs
-        settings = settings or self.settings()
-        packing = self.packing(-1 if self.completed_steps else None)
-        inlet = None if attrs["inlet"] == "none" else attrs["inlet"]
-        saved = self.fields()
-        try:
-            solver = PQSSolver(packing, float(attrs["voxels_per_radius"]), inlet=inlet,
-                               outlet=attrs["outlet"], settings=settings, gas_source=saved.get("gas_source"))
-            solver.restore({name: saved[name] for name in STATE_FIELDS})
-        except (ValueError, KeyError) as error:
-            raise RunFileError(f"{self.path}: the stored run cannot be continued: {error}") from None
-        return solver
+    def grains_spec(self):
+        """The grain model of this run as stored: its JSON text (``lsmpqs.grains.from_json`` builds it)."""
+        return self._h5.attrs["grains"]
 
     def _check(self, mode):
         """Refuse what is not a complete run file of a known format (messages name the file)."""

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .pqs import VACATED_SPACE
+from .vacated import check_vacated_space
 
 
 @dataclass(frozen=True)
@@ -51,8 +51,7 @@ class KinematicRule:
         if not 0 < self.rigid_fraction <= 1:
             raise ValueError(f"the rigid fraction R_f must lie in (0, 1], got {self.rigid_fraction}")
         object.__setattr__(self, "pinned", tuple(int(i) for i in self.pinned))
-        if self.vacated_space not in VACATED_SPACE:
-            raise ValueError(f"vacated_space must be one of {VACATED_SPACE}, got {self.vacated_space!r}")
+        check_vacated_space(self.vacated_space)
 
     def steps(self, gas_fraction, gas_direction):
         """The proposed displacement of every grain, (N, d); zero for pinned grains."""

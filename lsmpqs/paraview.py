@@ -42,10 +42,10 @@ from vtkmodules.vtkCommonCore import vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import VTK_VERTEX, vtkCellArray, vtkImageData, vtkUnstructuredGrid
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLUnstructuredGridWriter
 
-from .connectivity import face_mask, gas_connected_to_inlet, parse_face, water_connected_to_outlet
+from .connectivity import gas_connected_to_inlet, water_connected_to_outlet
 from .geometry import mask_level_set
-from .io import RunFile
 from .pqs import BUFFER
+from .results import Results
 
 PHASES = ("grain", "water", "trapped water", "gas", "cut-off gas")
 GRAIN, WATER, TRAPPED_WATER, GAS, CUT_OFF_GAS = range(len(PHASES))
@@ -73,28 +73,30 @@ def export(run, out_dir, time_scale=1.0):
         has no completed step.
     """
     os.makedirs(out_dir, exist_ok=True)
-    with RunFile.open(run, "r") as run_file:
-        reader = _RunReader(run_file)
-        steps = run_file.snapshot_steps()
-        gas_files, grain_files, times = [], [], []
-        for step in steps:
-            scalars = reader.step_scalars(step)
-            times.append(scalars["curvature"] * time_scale)
-            scalars["TimeValue"] = times[-1]
-            packing = reader.packing(step)
-            phi = run_file.snapshot(step)
-            psi = reader.psi(packing)
-            gas_files.append(f"gas_{step:04d}.vti")
-            _write(vtkXMLImageDataWriter(), os.path.join(out_dir, gas_files[-1]), _image(
-                reader.grid, {"phi": phi, "psi": psi, "phase": reader.phases(phi, psi)}, scalars))
-            grain_files.append(f"grains_{step:04d}.vtu")
-            _write(vtkXMLUnstructuredGridWriter(), os.path.join(out_dir, grain_files[-1]),
-                   _grain_points(packing, reader.grain_arrays(step, packing), scalars))
-        state = None
-        if run_file.completed_steps:
-            state = os.path.join(out_dir, "state.vti")
-            _write(vtkXMLImageDataWriter(), state, reader.state_image())
-    written = {"steps": steps, "gas": os.path.join(out_dir, "gas.pvd"),
+    results = Results.read(run)
+    fields = results.fields()
+    source = results.source_nodes(fields.get("gas_source"))
+    band_reach = (results.settings.band_width + BUFFER) * results.grid.spacing  # as PQSSolver masks psi
+    gas_files, grain_files, times = [], [], []
+    for step in results.snapshot_steps:
+        scalars = _step_scalars(results, step)
+        times.append(scalars["curvature"] * time_scale)
+        scalars["TimeValue"] = times[-1]
+        packing = results.packing_at(step)
+        phi = results.phi(step)
+        psi = mask_level_set(packing, results.grid, reach=max(band_reach, float(packing.radii.max())))
+        gas_files.append(f"gas_{step:04d}.vti")
+        _write(vtkXMLImageDataWriter(), os.path.join(out_dir, gas_files[-1]), _image(
+            results.grid, {"phi": phi, "psi": psi, "phase": phase_labels(phi, psi, source, results.outlet)},
+            scalars))
+        grain_files.append(f"grains_{step:04d}.vtu")
+        _write(vtkXMLUnstructuredGridWriter(), os.path.join(out_dir, grain_files[-1]),
+               _grain_points(packing, _grain_arrays(results, step, packing), scalars))
+    state = None
+    if len(results.curvature):
+        state = os.path.join(out_dir, "state.vti")
+        _write(vtkXMLImageDataWriter(), state, _state_image(results, fields, source))
+    written = {"steps": results.snapshot_steps, "gas": os.path.join(out_dir, "gas.pvd"),
                "grains": os.path.join(out_dir, "grains.pvd"), "state": state}
     _write_collection(written["gas"], gas_files, times)
     _write_collection(written["grains"], grain_files, times)
@@ -129,70 +131,38 @@ def phase_labels(phi, psi, source, outlet):
     return labels
 
 
-class _RunReader:
-    """What the export needs from one open run file."""
+def _step_scalars(results, step):
+    scalars = {name: float(results.steps[name][step]) for name in STEP_SCALARS if name in results.steps}
+    scalars["step"] = step
+    return scalars
 
-    def __init__(self, run_file):
-        self.run_file = run_file
-        attrs = run_file.attrs
-        self.grid = run_file.grid()
-        self.steps = run_file.steps()
-        self.start = run_file.packing()
-        self.outlet = parse_face(attrs["outlet"], self.grid.dim)
-        self.band_reach = (run_file.settings().band_width + BUFFER) * self.grid.spacing  # as PQSSolver masks psi
-        self.fields = run_file.fields()
-        self.gas_source = self.fields.get("gas_source")
-        self.source = np.zeros(self.grid.shape, dtype=bool)
-        if attrs["inlet"] != "none":
-            self.source |= face_mask(self.grid.shape, parse_face(attrs["inlet"], self.grid.dim))
-        if self.gas_source is not None:
-            self.source |= self.gas_source < 0
-        lower, upper = self.start.box
-        self.sentinel = float(np.linalg.norm(np.asarray(upper) - np.asarray(lower)))
 
-    def step_scalars(self, step):
-        scalars = {name: float(self.steps[name][step]) for name in STEP_SCALARS if name in self.steps}
-        scalars["step"] = step
-        return scalars
+def _grain_arrays(results, step, packing):
+    """Per-grain point data of ``step``, named as YADE names them where it has a name."""
+    steps = results.steps
+    arrays = {"radii": packing.radii, "id": np.arange(packing.n_grains, dtype=np.int32)}
+    displacement = packing.centres - results.packing.centres
+    arrays["displacementVec"], arrays["displacementLen"] = displacement, np.linalg.norm(displacement, axis=1)
+    if "forces" in steps and len(steps["forces"]) > step:
+        force = steps["forces"][step]
+        arrays["forceVec"], arrays["forceLen"] = force, np.linalg.norm(force, axis=1)
+    if "gas_fraction" in steps and len(steps["gas_fraction"]) > step:
+        arrays["gas_fraction"] = steps["gas_fraction"][step]
+    return arrays
 
-    def packing(self, step):
-        """The packing at the end of ``step`` (the start packing if the file has no grain centres)."""
-        if "centres" in self.steps and len(self.steps["centres"]) > step:
-            return self.start.moved(self.steps["centres"][step])
-        return self.start
 
-    def psi(self, packing):
-        return mask_level_set(packing, self.grid, reach=max(self.band_reach, float(packing.radii.max())))
-
-    def phases(self, phi, psi):
-        return phase_labels(phi, psi, self.source, self.outlet)
-
-    def grain_arrays(self, step, packing):
-        """Per-grain point data of ``step``, named as YADE names them where it has a name."""
-        arrays = {"radii": packing.radii, "id": np.arange(packing.n_grains, dtype=np.int32)}
-        displacement = packing.centres - self.start.centres
-        arrays["displacementVec"], arrays["displacementLen"] = displacement, np.linalg.norm(displacement, axis=1)
-        if "forces" in self.steps and len(self.steps["forces"]) > step:
-            force = self.steps["forces"][step]
-            arrays["forceVec"], arrays["forceLen"] = force, np.linalg.norm(force, axis=1)
-        if "gas_fraction" in self.steps and len(self.steps["gas_fraction"]) > step:
-            arrays["gas_fraction"] = self.steps["gas_fraction"][step]
-        return arrays
-
-    def state_image(self):
-        """The saved state of the last completed step, infinite lock values replaced by sentinels."""
-        fields = self.fields
-        step = self.run_file.completed_steps - 1
-        phi, psi = fields["phi"], fields["psi"]
-        arrays = {"phi": phi, "psi": psi, "phase": self.phases(phi, psi)}
-        for name in ("water_lock", "gas_lock"):
-            arrays[name] = np.clip(fields[name], -self.sentinel, self.sentinel)
-        if self.gas_source is not None:
-            arrays["gas_source"] = np.clip(self.gas_source, -self.sentinel, self.sentinel)
-        scalars = self.step_scalars(step) | {"lock_sentinel": self.sentinel}
-        note = (f"water_lock = -{self.sentinel:.6g} and gas_lock = +{self.sentinel:.6g} (lock_sentinel, the box "
-                "diagonal) stand for -inf and +inf: no lock on that node")
-        return _image(self.grid, arrays, scalars, note)
+def _state_image(results, fields, source):
+    """The saved state of the last completed step, infinite lock values replaced by sentinels."""
+    lower, upper = results.packing.box
+    sentinel = float(np.linalg.norm(np.asarray(upper) - np.asarray(lower)))
+    phi, psi = fields["phi"], fields["psi"]
+    arrays = {"phi": phi, "psi": psi, "phase": phase_labels(phi, psi, source, results.outlet)}
+    for name in ("water_lock", "gas_lock") + (("gas_source",) if "gas_source" in fields else ()):
+        arrays[name] = np.clip(fields[name], -sentinel, sentinel)
+    scalars = _step_scalars(results, len(results.curvature) - 1) | {"lock_sentinel": sentinel}
+    note = (f"water_lock = -{sentinel:.6g} and gas_lock = +{sentinel:.6g} (lock_sentinel, the box "
+            "diagonal) stand for -inf and +inf: no lock on that node")
+    return _image(results.grid, arrays, scalars, note)
 
 
 def _three(vectors):

@@ -11,12 +11,16 @@ layout are dealt with in one place.
     results.phi(3)           # phi after step 3, as stored (float32)
 """
 from dataclasses import dataclass
+import json
 
 import numpy as np
 
+from .connectivity import parse_face
 from .grid import Grid
 from .io import RunFile
 from .packing import Packing
+from .reservoirs import source_nodes
+from .settings import SolverSettings
 
 
 @dataclass(frozen=True)
@@ -39,6 +43,8 @@ class Results:
     attributes : dict
         The file's root attributes (``io`` lists them; a coupled case adds its own,
         such as ``effects`` and ``failure``).
+    snapshot_steps : list of int
+        The completed steps whose phi the file stored (every ``field_stride`` steps).
     """
 
     path: str
@@ -48,13 +54,15 @@ class Results:
     packing: Packing
     grid: Grid
     attributes: dict
+    snapshot_steps: list
 
     @classmethod
     def read(cls, path):
         """The results of the run file at ``path`` (its committed steps only)."""
         with RunFile.open(path, "r") as run:
             return cls(path=path, process=str(run.attrs["process"]), schedule=run.schedule, steps=run.steps(),
-                       packing=run.packing(), grid=run.grid(), attributes=dict(run.attrs))
+                       packing=run.packing(), grid=run.grid(), attributes=dict(run.attrs),
+                       snapshot_steps=run.snapshot_steps())
 
     @property
     def curvature(self):
@@ -80,6 +88,30 @@ class Results:
     def completed(self):
         """Has the run gone through its whole schedule?"""
         return len(self.curvature) == len(self.schedule)
+
+    @property
+    def settings(self):
+        """The run's ``SolverSettings``."""
+        return SolverSettings.from_dict(json.loads(self.attributes["settings"]))
+
+    @property
+    def outlet(self):
+        """The outlet face, (axis, side)."""
+        return parse_face(self.attributes["outlet"], self.grid.dim)
+
+    def source_nodes(self, gas_source=None):
+        """The nodes the run's gas is connected to: its inlet face and the injection region ``gas_source``
+        (the ``fields()`` entry of that name; None when the run has none)."""
+        inlet = self.attributes["inlet"]
+        return source_nodes(self.grid.shape, None if inlet == "none" else parse_face(inlet, self.grid.dim),
+                            gas_source)
+
+    def packing_at(self, step):
+        """The packing at the end of completed ``step`` (the start packing if the file has no grain centres)."""
+        centres = self.steps.get("centres")
+        if centres is not None and len(centres) > step:
+            return self.packing.moved(centres[step])
+        return self.packing
 
     def capillary_pressure(self, length_unit_m, gamma):
         """Pc = gamma C / length unit per step, in Pa (``gamma`` in N/m, the length unit in m)."""

@@ -5,12 +5,13 @@ import time
 
 import numpy as np
 
-from .grains import FixedGrains
-from .io import RunFile, RunFileError
+from .grains import FixedGrains, from_json
+from .io import STATE_FIELDS, RunFile, RunFileError
 from .memory import check_memory
 from .pqs import PQSSolver
 from .progress import Heartbeat, wanted
 from .resolution import check_schedule
+from .results import Results
 from .step import curvature_step
 
 
@@ -61,49 +62,55 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     return records
 
 
-def drain(packing, schedule, voxels_per_radius, out=None, inlet="x-", outlet="x+", settings=None,
+def drain(packing, schedule, voxels_per_radius, out, inlet="x-", outlet="x+", settings=None,
           progress=True, field_stride=1, grains=None, initial_gas=None, max_memory=None, heartbeat=None):
-    """Primary drainage of ``packing`` through ``schedule`` (rising curvatures).
+    """Primary drainage of ``packing`` through ``schedule`` (rising curvatures), recorded in the run file ``out``.
 
     ``grains`` is the grain model (default fixed grains, see ``lsmpqs.grains``);
     ``initial_gas`` as for ``PQSSolver``.  The grid's memory is estimated
     first (``memory.check_memory``, against ``max_memory`` bytes or the
     memory available), and a box without pore space is refused, both before
-    ``out`` is created.  Returns the solver at the end state and the list of
-    StepRecord.  ``progress`` and ``heartbeat`` as for ``run_schedule``.
+    ``out`` is created.  ``progress`` and ``heartbeat`` as for ``run_schedule``.
+
+    Returns
+    -------
+    Results
+        What the run file holds; ``Results.read(out)`` gives the same later.
     """
     check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
                        initial_gas=initial_gas)
     check_pore_space(solver)
-    run_file = RunFile.create(out, solver, "drainage", schedule, field_stride, grains) if out else None
+    run_file = RunFile.create(out, solver, "drainage", schedule, grains or FixedGrains(), field_stride)
     try:
-        records = run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
+        run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
-        if run_file is not None:
-            run_file.close()
-    return solver, records
+        run_file.close()
+    return Results.read(out)
 
 
 def resume(path, progress=True, heartbeat=None):
-    """Continue an interrupted run file from its last complete step (``progress``, ``heartbeat``: ``run_schedule``)."""
+    """Continue an interrupted run file from its last complete step; returns its ``Results``.
+
+    ``progress`` and ``heartbeat`` as for ``run_schedule``.
+    """
     with RunFile.open(path) as run_file:
         done = run_file.completed_steps
         schedule = run_file.schedule
         if done >= len(schedule):
             if progress:
                 print(f"{path}: all {len(schedule)} steps are complete", file=sys.stderr)
-            return run_file.solver(), []
-        solver = run_file.solver()
-        records = run_schedule(solver, schedule[done:], run_file, progress, first_index=done, total=len(schedule),
-                               grains=run_file.grains(), heartbeat=heartbeat)
-    return solver, records
+        else:
+            run_schedule(solver_at_end(run_file), schedule[done:], run_file, progress, first_index=done,
+                         total=len(schedule), grains=grain_model(run_file), heartbeat=heartbeat)
+    return Results.read(path)
 
 
 def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None):
-    """Imbibition (falling curvatures) from the last state of the run file ``source``.
+    """Imbibition (falling curvatures) from the last state of the run file ``source``, recorded in ``out``.
 
-    ``progress`` and ``heartbeat`` as for ``run_schedule``.
+    ``progress`` and ``heartbeat`` as for ``run_schedule``.  Returns the
+    ``Results`` of ``out``.
 
     Raises
     ------
@@ -122,15 +129,39 @@ def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None)
         if schedule[0] > last:
             raise RunFileError(f"imbibition must start at or below the last curvature of {source}, "
                                f"C = {last:g} (step {done}); the schedule starts at {schedule[0]:g}")
-        solver = drained.solver()
-        drainage_grains = drained.grains()
+        solver = solver_at_end(drained)
+        drainage_grains = grain_model(drained)
     grains = FixedGrains(drainage_grains.gamma, drainage_grains.contact_angle)  # grains rest where drainage left them
-    run_file = RunFile.create(out, solver, "imbibition", schedule, field_stride, grains)
+    run_file = RunFile.create(out, solver, "imbibition", schedule, grains, field_stride)
     try:
-        records = run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
+        run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
         run_file.close()
-    return solver, records
+    return Results.read(out)
+
+
+def solver_at_end(run_file):
+    """A solver standing at the last completed step of ``run_file``: what resume and imbibition continue."""
+    attrs = run_file.attrs
+    packing = run_file.packing(-1 if run_file.completed_steps else None)
+    inlet = None if attrs["inlet"] == "none" else attrs["inlet"]
+    saved = run_file.fields()
+    try:
+        solver = PQSSolver(packing, float(attrs["voxels_per_radius"]), inlet=inlet, outlet=attrs["outlet"],
+                           settings=run_file.settings(), gas_source=saved.get("gas_source"))
+        solver.restore({name: saved[name] for name in STATE_FIELDS})
+    except (ValueError, KeyError) as error:
+        raise RunFileError(f"{run_file.path}: the stored run cannot be continued: {error}") from None
+    return solver
+
+
+def grain_model(run_file):
+    """The grain model of ``run_file`` (fixed or kinematic), or a RunFileError that says why not."""
+    try:
+        return from_json(run_file.grains_spec())
+    except (ValueError, TypeError, KeyError) as error:
+        raise RunFileError(f"{run_file.path}: the attribute 'grains' is not a grain model lsmpqs can continue "
+                           f"({type(error).__name__}: {error})") from None
 
 
 def check_pore_space(solver):

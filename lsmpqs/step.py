@@ -13,7 +13,7 @@ and forces describe the same state.
 from dataclasses import replace
 import time
 
-from .grains import GrainStep
+from .records import GrainStep
 
 SUMMED = ("time_steps", "node_updates", "wall_seconds", "levelset_seconds", "reinit_seconds",
           "connectivity_seconds")

@@ -8,6 +8,7 @@ import pytest
 
 from lsmpqs import Packing, PQSSolver, write_text
 from lsmpqs.cli import main
+from lsmpqs.grains import FixedGrains
 from lsmpqs.io import RunFile
 from lsmpqs.memory import MemoryWarning, check_memory
 
@@ -154,7 +155,7 @@ def test_resume_needs_the_packing(run, capsys):
 
 def test_imbibition_refuses_a_run_it_cannot_start_from(run, capsys):
     empty = run / "empty.h5"
-    RunFile.create(empty, PQSSolver(PACKING, 6), "drainage", [3.0, 3.2]).close()
+    RunFile.create(empty, PQSSolver(PACKING, 6), "drainage", [3.0, 3.2], FixedGrains()).close()
     before = _files(run)
     assert main(["imbibe", str(empty), "--curvature", "3:2:-0.5", "--quiet"]) == 2
     assert f"{empty} has no completed step" in capsys.readouterr().err

@@ -22,10 +22,9 @@ brings the water back.  With the throat on the outlet face the grain B meets
 the reservoir plane, the water in that corner keeps a meniscus, and
 imbibition can start from it.
 
-Grid: spacing 0.05 (8 voxels per smallest radius 0.4): throat 1 has the
-issue's 4 voxels across its half-gap, throat 2 has 3.
+Grid: spacing 0.05 (8 voxels per smallest radius 0.4): throat 1 has 4 voxels
+across its half-gap, throat 2 has 3.
 """
-import numpy as np
 
 from lsmpqs import Packing, PQSSolver
 

@@ -16,8 +16,7 @@ from lsmpqs.step import curvature_step
 from lsmpqs.kinematic import KinematicRule
 from lsmpqs.packing import Packing
 from lsmpqs.generators import triangular_lattice
-from lsmpqs.pqs import PQSSolver, curvature_schedule
-from lsmpqs.run import run_schedule
+from lsmpqs import PQSSolver, curvature_schedule
 
 
 def assert_sound(solver):

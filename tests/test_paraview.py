@@ -9,20 +9,20 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLUnstructuredGridReader
 
 from lsmpqs.cli import main
-from lsmpqs.grains import KinematicGrains
+from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.io import RunFile
 from lsmpqs.kinematic import KinematicRule
 from lsmpqs.paraview import CUT_OFF_GAS, GAS, GRAIN, TRAPPED_WATER, WATER, export, phase_labels
-from lsmpqs.pqs import PQSSolver, curvature_schedule
+from lsmpqs import PQSSolver, curvature_schedule
 from lsmpqs.run import run_schedule
 from lsmpqs.throats import half_throat_2d
 
 SCHEDULE = curvature_schedule(4.4, 5.2, 0.4, +1)  # the gas percolates at the last step
 
 
-def _run(path, schedule, grains=None, field_stride=1):
+def _run(path, schedule, grains=FixedGrains(), field_stride=1):
     solver = PQSSolver(half_throat_2d(), 10)
-    with RunFile.create(path, solver, "drainage", schedule, field_stride, grains=grains) as run_file:
+    with RunFile.create(path, solver, "drainage", schedule, grains, field_stride) as run_file:
         run_schedule(solver, schedule, run_file, progress=False, grains=grains)
     return path
 

@@ -2,10 +2,11 @@
 import numpy as np
 import pytest
 
-from lsmpqs import Packing
-from lsmpqs.io import RunFileError
+from lsmpqs import Packing, PQSSolver
+from lsmpqs.grains import FixedGrains
+from lsmpqs.io import RunFile, RunFileError
 from lsmpqs.results import Results
-from lsmpqs.run import drain
+from lsmpqs.run import drain, run_schedule
 
 PACKING = Packing([[0.0, 0.0], [0.0, 2.6]], [1.0, 1.0], [[-3.0, 0.0], [3.0, 2.6]])
 SCHEDULE = np.array([1.5, 2.5, 3.5])
@@ -13,9 +14,21 @@ SCHEDULE = np.array([1.5, 2.5, 3.5])
 
 @pytest.fixture(scope="module")
 def drained(tmp_path_factory):
+    """A run file written step by step, with the solver and the step records that wrote it."""
     path = str(tmp_path_factory.mktemp("results") / "run.h5")
-    solver, records = drain(PACKING, SCHEDULE, 6, out=path, progress=False)
+    solver = PQSSolver(PACKING, 6)
+    with RunFile.create(path, solver, "drainage", SCHEDULE, FixedGrains()) as run_file:
+        records = run_schedule(solver, SCHEDULE, run_file, progress=False)
     return path, solver, records
+
+
+def test_drain_returns_the_results_of_its_run_file(drained, tmp_path):
+    """drain is the same run as the steps above (the solver is deterministic), handed back as Results."""
+    path, _, records = drained
+    results = drain(PACKING, SCHEDULE, 6, str(tmp_path / "again.h5"), progress=False)
+    assert isinstance(results, Results) and results.path == str(tmp_path / "again.h5")
+    assert np.array_equal(results.water_saturation, [r.water_saturation for r in records])
+    assert np.array_equal(results.water_saturation, Results.read(path).water_saturation)
 
 
 def test_per_step_arrays_are_the_step_records(drained):

@@ -8,7 +8,7 @@ from lsmpqs.cli import main
 from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.kinematic import KinematicRule
 from lsmpqs.io import STEP_FIELDS, RunFile
-from lsmpqs.pqs import PQSSolver, curvature_schedule
+from lsmpqs import PQSSolver, curvature_schedule
 from lsmpqs.run import resume, run_schedule
 from lsmpqs.throats import half_throat_2d
 
@@ -80,9 +80,10 @@ def test_resume_continues_a_stopped_run_exactly(tmp_path, grains, extra):
         assert np.array_equal(whole[0][name], resumed[0][name]), name
     for name in whole[1]:
         assert np.array_equal(whole[1][name], resumed[1][name]), name
-    # resuming a complete run does nothing
-    _, records = resume(path, progress=False)
-    assert records == []
+    # resuming a complete run does nothing but hand back its results
+    results = resume(path, progress=False)
+    assert results.completed and np.array_equal(results.water_saturation, resumed[0]["water_saturation"])
+    assert all(np.array_equal(a[name], b[name]) for a, b in zip(resumed, _contents(path)) for name in a)
 
 
 def test_resume_refuses_another_schedule(tmp_path, capsys):

@@ -1,0 +1,126 @@
+"""When the interface is at rest: how far to march between checks, and the two tests of rest.
+
+The field is advanced in check intervals short enough that the interface
+cannot cross ``CHECK_TRAVEL`` node spacings in one.  The interval test
+compares the free interface with where it was one interval before.
+Reinitialisation nudges the zero level set next to grains by a few
+hundredths of a node spacing, which is not motion of the interface, so the
+first ``SETTLE_INTERVALS`` intervals after one are not measured.  Where
+curvature spreads the level sets fast enough that reinitialisation recurs
+before the nudge has relaxed, the interval test never passes; then the
+cycle test compares the state just before one reinitialisation with the
+state just before the previous one (the same phase of the cycle), against
+the same speed tolerance; or, since reinitialisation itself nudges the
+level set by up to ``REINIT_NUDGE`` spacings, the cycle counts as at rest
+when no edge moved more than that while the interface as a whole, the
+volume it swept spread over its area, moved ``MEAN_FRACTION`` times slower
+than the speed tolerance (reinitialisation recurring every two intervals
+otherwise never lets a resting interface pass).  The mean motion, unlike
+the saturation change, does not grow with the sample.
+"""
+import logging
+
+import numpy as np
+
+from .levelset import cfl_time_step, gradient_drift, interface_displacement
+
+LOG = logging.getLogger(__name__)
+CHECK_TRAVEL = 0.75   # node spacings the interface may travel in one check interval, and between rebuilds
+GRADIENT_TOLERANCE = 0.1  # growth of mean | |grad phi| - 1 | at the interface that calls for reinitialisation
+SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
+REINIT_NUDGE = 0.02   # node spacings: interface shift that reinitialisation itself causes next to grains
+MEAN_FRACTION = 0.1   # ...accepted as rest when the mean motion is 10x below the speed tolerance
+TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
+
+
+def march_parameters(curvature, grid, settings, voxels_per_radius, largest_radius):
+    """Time step, time steps per check interval, the interval's rest threshold (node spacings), step cap."""
+    dx = grid.spacing
+    dt = cfl_time_step(curvature, dx, grid.dim, settings.cfl)
+    travel_per_step = (abs(curvature) + 1.0 / dx) * dt
+    interval = max(1, int(CHECK_TRAVEL * dx / travel_per_step))
+    driving = max(abs(curvature), 1.0 / largest_radius)
+    threshold = settings.speed_tolerance * driving * interval * dt / dx
+    max_steps = settings.max_time_steps or int(TIME_STEPS_PER_VOXEL2 * voxels_per_radius ** 2)
+    return dt, interval, threshold, max_steps
+
+
+class RestTest:
+    """The measurements of one equilibration, check by check.
+
+    Parameters
+    ----------
+    solver : PQSSolver
+        Measured through ``interface_area()``, ``pore_volume``, ``layout`` and ``grid``.
+    threshold : float
+        Largest edge motion (node spacings) over one check interval that counts as rest.
+    interval : int
+        Time steps per check interval.
+    saturation_tolerance : float
+        Largest saturation change over the compared span that counts as rest.
+    """
+
+    def __init__(self, solver, threshold, interval, saturation_tolerance):
+        self._solver = solver
+        self._strides, self._dx = solver.layout.strides, solver.grid.spacing
+        self.threshold, self._interval, self._tolerance = threshold, interval, saturation_tolerance
+        self.moved = np.inf  # largest edge motion of the last measured interval or cycle
+        self._cycle_start, self._cycle_steps, self._cycle_saturation = None, 0, np.nan
+
+    def restart(self, band, reinitialised, lower, upper):
+        """A reinitialisation happened: measure from the new band, field and bounds (flat arrays)."""
+        self._band, self._reinitialised, self._lower, self._upper = band, reinitialised, lower, upper
+        self._previous, self._settle = None, SETTLE_INTERVALS
+
+    def measure(self, current):
+        """After a check interval: (measured, drift, gradient growth).
+
+        ``measured`` says whether the interval test applies (``self.moved`` was
+        updated); drift is the largest edge motion since the last
+        reinitialisation and the gradient growth the rise of mean
+        | |grad phi| - 1 | since then.
+        """
+        self._cycle_steps += self._interval
+        args = (self._band, self._strides, self._lower, self._upper, self._dx)
+        measured = self._previous is not None and self._settle <= 0
+        if measured:
+            self.moved = interface_displacement(self._previous, current, *args)
+        return measured, interface_displacement(self._reinitialised, current, *args), \
+            gradient_drift(current, self._reinitialised, *args)
+
+    def interval_at_rest(self, measured, saturation_change):
+        """The interval test; counts the interval as one of those that settle after a reinitialisation."""
+        at_rest = measured and self.moved < self.threshold and saturation_change < self._tolerance
+        self._settle -= 1
+        return at_rest
+
+    def keep(self, current):
+        """No reinitialisation follows: the next interval is measured against ``current``."""
+        self._previous = current.copy()
+
+    def cycle_at_rest(self, current, saturation, relocked):
+        """The test across reinitialisations, just before one; then a new cycle starts at ``current``.
+
+        Compares the state just before this reinitialisation with the state
+        just before the previous one.  A change of the trapping locks starts
+        a new cycle without a test.
+        """
+        at_rest = False
+        if self._cycle_start is not None and not relocked:
+            at_rest = self._compare_cycle(current, abs(saturation - self._cycle_saturation))
+        if not at_rest:
+            self._cycle_start, self._cycle_steps, self._cycle_saturation = current.copy(), 0, saturation
+        return at_rest
+
+    def _compare_cycle(self, current, change):
+        dx = self._dx
+        threshold = self.threshold * self._cycle_steps / self._interval
+        self.moved = interface_displacement(self._cycle_start, current, self._band, self._strides,
+                                            self._lower, self._upper, dx)
+        mean_motion = np.nan
+        if self.moved < REINIT_NUDGE:  # in spacings: swept volume over area
+            solver = self._solver
+            mean_motion = change * solver.pore_volume / (max(solver.interface_area(), 1e-300) * dx)
+        LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
+                  "below %.3g), dSw %.3g", self._cycle_steps, self.moved, mean_motion, threshold, change)
+        return (self.moved < threshold and change < self._tolerance) or mean_motion < MEAN_FRACTION * threshold
