@@ -10,6 +10,7 @@ centres)`` what the step did (grains moved, extras for the run file).
 """
 from dataclasses import dataclass
 import json
+import math
 
 import numpy as np
 
@@ -27,7 +28,7 @@ class FixedGrains:
         Interfacial tension (force per length); Pc = gamma C.  With the
         default 1 the forces are in units of gamma times the packing's length.
     contact_angle : float
-        Through water, in radians.
+        Through water, in degrees.
     """
 
     gamma: float = 1.0
@@ -48,7 +49,7 @@ class FixedGrains:
         return int(np.any(centres != start, axis=1).sum()), {}
 
     def to_json(self):
-        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle": self.contact_angle})
+        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle_degrees": self.contact_angle})
 
 
 @dataclass(frozen=True)
@@ -77,7 +78,7 @@ class KinematicGrains(FixedGrains):
         return centres if moved.any() else None
 
     def to_json(self):
-        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle": self.contact_angle,
+        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle_degrees": self.contact_angle,
                            "k0": self.rule.k0, "rigid_fraction": self.rule.rigid_fraction,
                            "pinned": list(self.rule.pinned), "vacated_space": self.rule.vacated_space})
 
@@ -86,6 +87,9 @@ def from_json(text):
     """The grain model a run file stored with ``to_json``."""
     spec = json.loads(text)
     name = spec.pop("name")
+    # run files written when the grain models took radians stored "contact_angle"
+    spec["contact_angle"] = spec.pop("contact_angle_degrees") if "contact_angle_degrees" in spec \
+        else math.degrees(spec.pop("contact_angle", 0.0))
     if name == "fixed":
         return FixedGrains(**spec)
     if name == "kinematic":

@@ -132,13 +132,13 @@ class Scene:
     def fixed_grains(self):
         """The grains of this scene held in place (``lsmpqs.grains.FixedGrains``), forces measured.
 
-        gamma and the contact angle (converted to radians) are the scene's;
+        gamma and the contact angle (degrees) are the scene's;
         with no gamma the forces are in units of gamma.  A scene with grains
         that move has this as its fixed-grain reference.
         """
         from .grains import FixedGrains
 
-        return FixedGrains(1.0 if self.gamma is None else self.gamma, math.radians(self.contact_angle))
+        return FixedGrains(1.0 if self.gamma is None else self.gamma, self.contact_angle)
 
     def kinematic_grains(self, pinned=(), vacated_space="touching"):
         """The grains of a 'kinematic' scene: the report's rule with the scene's k0 and rigid fraction.

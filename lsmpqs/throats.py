@@ -127,8 +127,12 @@ def triangle_centres(a):
     return np.array([[0.0, 0.0], [a, 0.0], [0.5 * a, 0.5 * math.sqrt(3.0) * a]])
 
 
-def throat_plane(R, gap, r, theta=0.0):
-    """Area and arc lengths of the gas region for meniscus radius r (see module doc)."""
+def throat_plane(R, gap, r, contact_angle=0.0):
+    """Area and arc lengths of the gas region for meniscus radius r (see module doc); contact angle in degrees."""
+    return _plane(R, gap, r, math.radians(contact_angle))
+
+
+def _plane(R, gap, r, theta):
     a = side(R, gap)
     d = math.sqrt(R * R + r * r + 2.0 * R * r * math.cos(theta))
     if d < 0.5 * a:
@@ -162,7 +166,7 @@ def throat_plane(R, gap, r, theta=0.0):
 
 
 def _balance(R, gap, r, theta):
-    t = throat_plane(R, gap, r, theta)
+    t = _plane(R, gap, r, theta)
     return t.area - r * (t.l_nw + t.l_ns * math.cos(theta))
 
 
@@ -180,22 +184,26 @@ def _bisect(f, lo, hi, tol):
     return 0.5 * (lo + hi)
 
 
-def msp_radius_range(R, gap, theta=0.0):
-    """Meniscus radii for which the three arc menisci exist.
+def msp_radius_range(R, gap, contact_angle=0.0):
+    """Meniscus radii for which the three arc menisci exist (contact angle in degrees).
 
     Below r_lo the arcs spanning a gap reach the edge midpoint (d_m < r) and
     the gas would pass straight through the gap; above r_hi the arcs meet
     and no solid is left gas-covered (phi_s < 0).
     """
+    return _radius_range(R, gap, math.radians(contact_angle))
+
+
+def _radius_range(R, gap, theta):
     a = side(R, gap)
     c = math.cos(theta)
     r_lo = ((0.5 * a) ** 2 - R * R) / (2.0 * R * c)
     r_lo = max(r_lo, 1e-9 * R) * (1.0 + 1e-9)
-    r_hi = _bisect(lambda r: throat_plane(R, gap, r, theta).phi_s, r_lo, 2.0 * R, 1e-14 * R)
+    r_hi = _bisect(lambda r: _plane(R, gap, r, theta).phi_s, r_lo, 2.0 * R, 1e-14 * R)
     return r_lo, r_hi
 
 
-def msp_critical_curvature(R, gap, theta=0.0):
+def msp_critical_curvature(R, gap, contact_angle=0.0):
     """MS-P entry curvature C_c = 1/r of the throat of three equal spheres.
 
     Parameters
@@ -205,15 +213,16 @@ def msp_critical_curvature(R, gap, theta=0.0):
     gap : float
         Gap between adjacent spheres (>= 0); the centres form an equilateral
         triangle of side 2R + gap.
-    theta : float
-        Contact angle through water, radians, in [0, pi/2).
+    contact_angle : float
+        theta through water, degrees, in [0, 90).
 
     Bisection on the force balance A_nw(r) - r (L_nw + L_ns cos theta), which is
     positive for small r (the pore area dominates) and negative at r_hi.
     """
-    if not 0.0 <= theta < 0.5 * math.pi:
-        raise ValueError(f"theta must be in [0, pi/2), got {theta}")
-    r_lo, r_hi = msp_radius_range(R, gap, theta)
+    if not 0.0 <= contact_angle < 90.0:
+        raise ValueError(f"contact_angle is theta through water in degrees, in [0, 90); got {contact_angle}")
+    theta = math.radians(contact_angle)
+    r_lo, r_hi = _radius_range(R, gap, theta)
     f_lo, f_hi = _balance(R, gap, r_lo, theta), _balance(R, gap, r_hi, theta)
     if not (f_lo > 0 > f_hi):
         raise ValueError(f"no MS-P root between r = {r_lo:g} and {r_hi:g} "

@@ -24,7 +24,7 @@ from lsmpqs import forces
 from lsmpqs.forces import GrainForces, grain_forces, quadrature, sampling
 from lsmpqs.geometry import mask_level_set
 
-CAP_TOLERANCE = 0.01        # the issue: closed forms within 1 %
+CAP_TOLERANCE = 0.01        # accuracy target (docs/solver.md): closed forms within 1 %
 ALPHAS = (30.0, 60.0, 90.0, 120.0)
 THETAS = (0.0, 30.0, 60.0)
 CAP_SPACING = {2: 1.0 / 20, 3: 1.0 / 12}   # grid spacing for a unit grain: 20 nodes per radius in 2D, 12 in 3D
@@ -81,7 +81,7 @@ def test_gas_cap_matches_the_closed_forms(dim):
         phi, grid, packing, e = cap_scene(dim, alpha, CAP_SPACING[dim])
         for theta_deg in THETAS:
             theta = math.radians(theta_deg)
-            f = grain_forces(phi, grid, packing, pc, gamma, theta)
+            f = grain_forces(phi, grid, packing, pc, gamma, theta_deg)
             pressure, tension, tension_scale, fraction = closed_form(dim, alpha, theta, pc, gamma)
             pressure_error = np.linalg.norm(f.pressure[0] - pressure * e) / abs(pressure)
             # the tension vanishes where theta = alpha: measure it against the size of its two parts
@@ -106,7 +106,7 @@ def test_cap_forces_vary_smoothly_as_the_grain_moves_across_a_cell():
     for shift in np.linspace(0.0, 1.0, 11):
         centre = np.array([0.3, 0.7]) * shift * CAP_SPACING[2]
         phi, grid, packing, e = cap_scene(2, alpha, CAP_SPACING[2], centre=centre, e=[0.6, 0.8])
-        f = grain_forces(phi, grid, packing, pc, gamma, theta)
+        f = grain_forces(phi, grid, packing, pc, gamma, 40.0)
         errors.append(np.linalg.norm(f.total[0] - (pressure + tension) * e) / (abs(pressure) + scale))
     print("relative error over one cell of motion:", np.round(errors, 5))
     assert max(errors) < 0.002   # a fifth of the closed-form tolerance, at every offset
@@ -146,7 +146,7 @@ def test_grains_cutting_a_spherical_bubble_feel_no_net_force(dim, spacings):
     residuals = []
     for spacing in spacings:
         phi, grid, packing, pc = bubble_scene(dim, theta, spacing)
-        f = grain_forces(phi, grid, packing, pc, 1.0, theta)
+        f = grain_forces(phi, grid, packing, pc, 1.0, 45.0)
         residual = np.linalg.norm(f.total, axis=1) / np.linalg.norm(f.pressure, axis=1)
         total = np.linalg.norm(f.total.sum(axis=0)) / np.linalg.norm(f.pressure, axis=1).max()
         print(f"{dim}D spacing {spacing}: |F_i| / |pressure_i| = {np.round(residual, 4)}, |sum F| / max = {total:.4f}")
@@ -219,12 +219,12 @@ def two_grain_scene():
 
 def test_grains_not_touching_gas_feel_exactly_nothing():
     phi, grid, packing = two_grain_scene()
-    f = grain_forces(phi, grid, packing, 2.0, 1.0, math.radians(30.0))
+    f = grain_forces(phi, grid, packing, 2.0, 1.0, 30.0)
     assert f.gas_fraction[0] > 0.2 and np.linalg.norm(f.total[0]) > 0.1
     assert f.gas_fraction[1] == 0.0
     for field in (f.gas_direction, f.pressure, f.tension, f.total):
         assert (field[1] == 0.0).all()
-    all_water = grain_forces(np.abs(phi) + 3 * grid.spacing, grid, packing, 2.0, 1.0, 0.3)   # films 3 dx thick
+    all_water = grain_forces(np.abs(phi) + 3 * grid.spacing, grid, packing, 2.0, 1.0, 17.0)   # films 3 dx thick
     for field in (all_water.gas_fraction, all_water.gas_direction, all_water.pressure, all_water.tension):
         assert (field == 0.0).all()
 
@@ -239,7 +239,7 @@ def test_effects_not_asked_for_are_zero_and_not_computed(monkeypatch):
         return real(*args)
 
     monkeypatch.setattr(forces, "sample_surface", recording)
-    theta = math.radians(40.0)
+    theta = 40.0   # degrees
     both = grain_forces(phi, grid, packing, 2.0, 1.0, theta)
     assert calls[-1] == (True, True)
     no_tension = grain_forces(phi, grid, packing, 2.0, 1.0, theta, surface_tension=False)
@@ -270,7 +270,7 @@ def test_overlapping_grains_in_gas_feel_pressure_only_on_their_exposed_surface()
     grid = Grid.for_box(packing.box, 0.025)
     phi = masked(packing, grid, np.full(grid.shape, -1.0))
     pc, gamma = 2.0, 1.0
-    f = grain_forces(phi, grid, packing, pc, gamma, math.radians(30.0))
+    f = grain_forces(phi, grid, packing, pc, gamma, 30.0)
     half_chord = math.sqrt(radii[0] ** 2 - ((separation ** 2 + radii[0] ** 2 - radii[1] ** 2)
                                             / (2 * separation)) ** 2)
     expected = 2.0 * pc * half_chord
@@ -286,7 +286,7 @@ def test_a_grain_on_a_mirror_face_sees_the_mirror_image_of_the_gas(dim):
     # The half box with the grain centred on its face y = 0 stands for the full box (docs/physics.md,
     # levelset.padded): the same gas cap, symmetric about the face, gives the same force.
     spacing = 0.05 if dim == 2 else 0.1
-    alpha, theta = math.radians(70.0), math.radians(30.0)
+    alpha = math.radians(70.0)   # the cap; the contact angle is 30 degrees
     e = np.array([0.8, 0.0, 0.6][:dim])
     results = []
     for lower in (-1.3, 0.0):
@@ -295,7 +295,7 @@ def test_a_grain_on_a_mirror_face_sees_the_mirror_image_of_the_gas(dim):
         packing = Packing([centre], [1.0], box)
         grid = Grid.for_box(box, spacing)
         plane = math.cos(alpha) - (node_coordinates(grid) - centre) @ e
-        results.append(grain_forces(masked(packing, grid, plane), grid, packing, 2.0, 1.0, theta))
+        results.append(grain_forces(masked(packing, grid, plane), grid, packing, 2.0, 1.0, 30.0))
     full, half = results
     print("full box", full.total, "half box", half.total)
     assert np.allclose(half.total, full.total, atol=1e-3 * np.linalg.norm(full.total))
@@ -316,8 +316,8 @@ def test_bad_inputs_are_refused_with_clear_messages():
         grain_forces(phi, grid, packing, 1.0, -0.1)
     with pytest.raises(ValueError, match="pc must be a finite number"):
         grain_forces(phi, grid, packing, np.inf, 1.0)
-    with pytest.raises(ValueError, match="degrees"):
-        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=30.0)
+    with pytest.raises(ValueError, match="degrees, in \\[0, 180\\]"):
+        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=200.0)
     with pytest.raises(ValueError, match="contact_angle"):
         grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=-0.1)
     with pytest.raises(ValueError, match="quadrature"):
@@ -437,7 +437,7 @@ packing = random_close_packing(4.0, 3, solid_fraction=0.6, seed=1)
 grid = Grid.for_box(packing.box, 0.2)
 x = node_coordinates(grid)
 phi = masked(packing, grid, x[..., 0] - 2.0 + 0.4 * np.sin(2.1 * x[..., 1]) * np.cos(1.7 * x[..., 2]))
-f = forces.grain_forces(phi, grid, packing, 3.0, 0.7, math.radians(30.0))
+f = forces.grain_forces(phi, grid, packing, 3.0, 0.7, 30.0)
 print(hashlib.sha1(f.total.tobytes() + f.gas_direction.tobytes()).hexdigest())
 """
     digests = []

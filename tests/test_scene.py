@@ -90,9 +90,7 @@ def test_scene_is_frozen():
 
 
 def test_the_scene_gives_the_solver_settings_and_the_grain_models():
-    """Trapping, gamma, the contact angle (degrees in the scene, radians in the forces), k0 and R_f come from one place."""
-    import math
-
+    """Trapping, gamma, the contact angle (degrees in the scene and the grain models), k0 and R_f: one place."""
     from lsmpqs.grains import FixedGrains, KinematicGrains
     from lsmpqs.kinematic import KinematicRule
 
@@ -101,9 +99,20 @@ def test_the_scene_gives_the_solver_settings_and_the_grain_models():
     assert settings.trapping is False and settings.max_time_steps == 100
     with pytest.raises(SceneError, match="trapping is an effect of the scene"):
         scene.solver_settings(trapping=True)
-    assert scene.fixed_grains() == FixedGrains(0.05, math.radians(30.0))
+    assert scene.fixed_grains() == FixedGrains(0.05, 30.0)
     assert scene.kinematic_grains(pinned=(3,), vacated_space="water") == KinematicGrains(
-        0.05, math.radians(30.0), rule=KinematicRule(0.2, 0.7, (3,), "water"))
+        0.05, 30.0, rule=KinematicRule(0.2, 0.7, (3,), "water"))
     assert Scene("fixed", 3).fixed_grains() == FixedGrains()  # no gamma: forces in units of gamma
     with pytest.raises(SceneError, match="needs mobility 'kinematic'"):
         Scene("fixed", 3).kinematic_grains()
+
+
+def test_grain_models_read_back_in_degrees_also_from_run_files_that_stored_radians():
+    """Run files store the contact angle in degrees; older ones stored radians under another key."""
+    from lsmpqs.grains import FixedGrains, KinematicGrains, from_json
+    from lsmpqs.kinematic import KinematicRule
+
+    for model in (FixedGrains(0.05, 30.0), KinematicGrains(0.05, 30.0, rule=KinematicRule(0.2, 0.7, (3,), "water"))):
+        assert from_json(model.to_json()) == model
+    old = '{"name": "fixed", "gamma": 0.05, "contact_angle": 0.5235987755982988}'   # pi / 6
+    assert from_json(old).contact_angle == pytest.approx(30.0, rel=1e-12)

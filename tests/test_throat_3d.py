@@ -1,6 +1,6 @@
 """3D throat of three equal spheres: entry curvature near Mayer-Stowe-Princen, below Haines (docs/physics.md).
 
-Issue: "3D throat of three equal spheres (touching, and with small gaps): the
+Accuracy target (docs/solver.md): "3D throat of three equal spheres (touching, and with small gaps): the
 critical C lies within 5 % of the MS-P value, which the test computes itself,
 and clearly below the Haines value."
 
@@ -32,7 +32,7 @@ from msp import drain_until_percolation, opening_area
 
 R = 1.0
 BAND = (0.90, 1.03)       # docs/physics.md: "within 5 %" read as 10 % below to 3 % above MS-P
-HAINES_MARGIN = 0.95      # the issue's "clearly below the Haines value": at least 5 % below 2/r_t
+HAINES_MARGIN = 0.95      # "clearly below the Haines value" (accuracy targets): at least 5 % below 2/r_t
 SCHEDULE = (0.80, 0.86, 0.88, 0.90, 0.92, 0.94, 0.96, 0.98, 1.00, 1.02, 1.03)  # multiples of MS-P
 
 
@@ -92,7 +92,7 @@ def test_msp_root_is_a_force_balance_and_contact_angle_lowers_it():
         lo, hi = msp_radius_range(R, gap)
         assert lo < r < hi
         # a wetting film that is less wetting (theta > 0) enters more easily
-        values = [msp_critical_curvature(R, gap, theta) for theta in (0.0, 0.2, 0.5, 0.8)]
+        values = [msp_critical_curvature(R, gap, theta) for theta in (0.0, 10.0, 30.0, 45.0)]
         assert all(b < a for a, b in zip(values, values[1:]))
 
 

@@ -106,7 +106,7 @@ class DemGrains:
     def forces(self, solver, curvature):
         s = self.scene
         return grain_forces(solver.phi, solver.grid, solver.packing, pc=s.gamma * curvature, gamma=s.gamma,
-                            contact_angle=math.radians(s.contact_angle), gas_pressure=s.gas_pressure,
+                            contact_angle=s.contact_angle, gas_pressure=s.gas_pressure,
                             surface_tension=s.surface_tension)
 
     @property

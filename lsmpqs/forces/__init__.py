@@ -161,7 +161,7 @@ def grain_forces(phi, grid, packing, pc, gamma, contact_angle=0.0, gas_pressure=
     gamma : float
         Gas/water interfacial tension, >= 0.
     contact_angle : float
-        Contact angle through water, radians, in [0, pi].
+        Contact angle through water, degrees, in [0, 180].
     gas_pressure, surface_tension : bool
         Which forces to compute; a term not asked for is zero and is not computed.
     quadrature : float, optional
@@ -180,7 +180,8 @@ def grain_forces(phi, grid, packing, pc, gamma, contact_angle=0.0, gas_pressure=
     """
     phi, dim = _check(phi, grid, packing, pc, gamma, contact_angle, quadrature)
     want_tension = bool(surface_tension) and gamma > 0
-    want_line = want_tension and math.sin(contact_angle) > 1e-12     # the sin(theta) part
+    theta = math.radians(contact_angle)
+    want_line = want_tension and math.sin(theta) > 1e-12     # the sin(theta) part
     area, gas_normal, rim, line_normal = _surface_integrals(
         phi, grid, packing, DEFAULT_QUADRATURE[dim] if quadrature is None else float(quadrature),
         want_tension, want_line)
@@ -192,9 +193,9 @@ def grain_forces(phi, grid, packing, pc, gamma, contact_angle=0.0, gas_pressure=
     pressure = -pc * gas_normal if gas_pressure else np.zeros((n, dim))
     tension = np.zeros((n, dim))
     if want_tension:
-        tension = gamma * math.cos(contact_angle) * (-(dim - 1) / packing.radii[:, None] * gas_normal + rim)
+        tension = gamma * math.cos(theta) * (-(dim - 1) / packing.radii[:, None] * gas_normal + rim)
         if want_line:
-            tension = tension + gamma * math.sin(contact_angle) * line_normal
+            tension = tension + gamma * math.sin(theta) * line_normal
     return GrainForces(gas_fraction=np.clip(area / surface, 0.0, 1.0), gas_direction=direction,
                        pressure=pressure, tension=tension, total=pressure + tension)
 
@@ -263,9 +264,8 @@ def _check(phi, grid, packing, pc, gamma, contact_angle, quadrature):
             raise ValueError(f"{name} must be a finite number, got {value!r}")
     if gamma < 0:
         raise ValueError(f"gamma (interfacial tension) must be >= 0, got {gamma}")
-    if not 0.0 <= contact_angle <= math.pi:
-        raise ValueError(f"contact_angle must be in [0, pi] radians, got {contact_angle}"
-                         + (" (degrees? convert with math.radians)" if contact_angle > math.pi else ""))
+    if not 0.0 <= contact_angle <= 180.0:
+        raise ValueError(f"contact_angle is theta through water in degrees, in [0, 180]; got {contact_angle}")
     if quadrature is not None and not (isinstance(quadrature, (int, float, np.integer, np.floating))
                                        and np.isfinite(quadrature) and quadrature > 0):
         raise ValueError(f"quadrature (points per grid spacing of arc) must be a positive number, got {quadrature!r}")
