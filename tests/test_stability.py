@@ -155,7 +155,7 @@ def test_water_behind_a_touching_contact_is_trapped_for_every_shift():
         assert record.water_saturation == pytest.approx(1.0, abs=1e-9), f"shift {shift}"
 
 
-THROAT_VOXELS = 20      # h = 0.2 R is 4 spacings, the "at least 4 voxels across the half-gap"
+THROAT_VOXELS = 20      # h = 0.2 R is 4 spacings: "at least 4 voxels across the half-gap" (docs/solver.md)
 THROAT_SHIFTS = [(0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.37, 0.81)]
 
 
@@ -165,7 +165,7 @@ def test_entry_curvature_and_saturations_do_not_depend_on_sub_voxel_shifts():
     ``walled_throat_2d`` (h = 0.2, entry 1/h = 5) shifted by fractions of a
     spacing; (0, 0.5) puts the throat axis midway between two node rows.
     Entry: first percolating C on 1 % steps; tolerance 2 % of 1/h, the
-    issue's (as in test_throat_2d), for every shift.  speed_tolerance 1e-3,
+    accuracy target (as in test_throat_2d), for every shift.  speed_tolerance 1e-3,
     so that what is measured is the grid's sampling of the throat and not the
     steady-state test, which stops a creeping meniscus early with the default
     1e-2 and adds a step (test_creeping_meniscus_is_not_stopped_early).
@@ -542,7 +542,7 @@ def test_one_grain_clear_of_every_face():
     At the first step the gas must fill the open space in front of the disk
     (a flat front enters at any C > 0); then gas crosses between the disk and
     its mirror images (half-gap 0.2 = 4 spacings, entry 1/h = 5) within the
-    issue's 2 %.  Water left in front of the disk: at most a sliver of one
+    2 % of the accuracy targets.  Water left in front of the disk: at most a sliver of one
     node spacing along the box height.  (The box is a whole number of
     spacings: otherwise the last node plane, the mirror, moves and widens a
     throat.)

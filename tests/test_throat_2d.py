@@ -9,12 +9,12 @@ from lsmpqs.throats import half_throat_2d, tangent_meniscus_apex, throat_2d
 from geometries import first_percolating
 
 HALF_GAP = 0.2
-VOXELS = 20  # spacing 0.05 = h / 4: the issue's "at least 4 voxels across the half-gap"
+VOXELS = 20  # spacing 0.05 = h / 4: "at least 4 voxels across the half-gap" (accuracy targets, docs/solver.md)
 
 
 @pytest.mark.parametrize("radii", [(1.0, 1.0), (1.0, 1.5)], ids=["equal", "unequal"])
 def test_entry_curvature_is_one_over_half_gap(radii):
-    # 1 % curvature steps; the issue allows 2 % between the first percolating C and 1/h.
+    # 1 % curvature steps; the accuracy targets allow 2 % between the first percolating C and 1/h.
     packing = throat_2d(*radii, half_gap=HALF_GAP)
     solver = PQSSolver(packing, VOXELS)
     records = run_schedule(solver, curvature_schedule(4.5, 5.5, 0.05, +1), progress=False)
@@ -33,7 +33,7 @@ def test_resting_meniscus_has_curvature_c_and_touches_both_disks():
     for curvature in (3.0, 3.6, 4.2, 4.8):
         record = solver.equilibrate(curvature)
         assert record.converged and not record.percolated
-        # free interface: more than two node spacings from the disk; the issue's 3 %
+        # free interface: more than two node spacings from the disk; 3 % (accuracy targets)
         kappa = solver.free_interface_curvature(clearance=2 * dx)
         assert kappa.size >= 4
         assert abs(kappa.mean() - curvature) <= 0.03 * curvature

@@ -13,7 +13,7 @@ cuts the pocket's water off from the outlet long before the pocket's own
 throat could be entered.
 
 Grid: 16 voxels per smallest radius 0.8, spacing 0.05: h = 4 spacings, the
-issue's "at least 4 voxels across the half-gap".
+"at least 4 voxels across the half-gap" of the accuracy targets (docs/solver.md).
 """
 from functools import lru_cache
 
