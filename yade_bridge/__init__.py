@@ -8,8 +8,10 @@ build
     build_layer, Layer, layer, layer_depth, engines, engine_names, find_engine,
     bond_contacts, WALL_IDS, FIRST_GRAIN_ID
 prepare
-    prepare_sample, Preparation, Sample, cache_key, positions, box,
-    current_packing, wall_stresses, check_blowup, DEMBlowUp, PreparationError
+    prepare_sample, Preparation, Sample, cache_key, PreparationError
+dem_state
+    positions, box, current_packing, wall_stresses, unbalanced_force,
+    max_speed, check_blowup, DEMBlowUp
 noremote
     close_servers (importing it also disables yade's network servers)
 """
@@ -18,8 +20,9 @@ import importlib
 _PUBLIC = {
     "build": ("build_layer", "Layer", "layer", "layer_depth", "engines", "engine_names", "find_engine",
               "bond_contacts", "WALL_IDS", "FIRST_GRAIN_ID"),
-    "prepare": ("prepare_sample", "Preparation", "Sample", "cache_key", "positions", "box", "current_packing",
-                "wall_stresses", "check_blowup", "DEMBlowUp", "PreparationError"),
+    "prepare": ("prepare_sample", "Preparation", "Sample", "cache_key", "PreparationError"),
+    "dem_state": ("positions", "box", "current_packing", "wall_stresses", "unbalanced_force", "max_speed",
+                  "check_blowup", "DEMBlowUp"),
     "noremote": ("close_servers",),
 }
 _WHERE = {name: module for module, names in _PUBLIC.items() for name in names}

@@ -33,7 +33,7 @@ import numpy as np
 from lsmpqs.forces import grain_forces
 
 from .build import O, layer, utils
-from .prepare import check_blowup, positions, wall_stresses
+from .dem_state import check_blowup, positions, wall_stresses
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from lsmpqs.progress import Heartbeat, wanted
 
 from .build import O
 from .coupling import DemGrains
-from .prepare import DEMBlowUp
+from .dem_state import DEMBlowUp
 
 VARIANTS = ("fixed", "movable")
 FAILURE = "failure"                 # run-file attribute: why the variant stopped without a physical result

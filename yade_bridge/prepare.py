@@ -52,6 +52,7 @@ import numpy as np
 
 from . import build as _build
 from .build import O, W, WALL_IDS, layer, utils, yade
+from .dem_state import DEMBlowUp, check_blowup, current_packing, max_speed, unbalanced_force, wall_stresses
 from lsmpqs.packing import Packing
 from lsmpqs.scene import SceneError
 
@@ -65,10 +66,6 @@ SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many
 # scene fields that change the prepared sample (the rest only matter once gas flows)
 _MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
                "cohesion_radius", "young", "poisson", "density", "gravity_vector")
-
-
-class DEMBlowUp(RuntimeError):
-    """The DEM state is not physical: NaN positions, grains out of the box, runaway speeds."""
 
 
 class PreparationError(RuntimeError):
@@ -330,14 +327,14 @@ def _make(scene, p, log):
     speed_limit = p.r_min / (SETTLE_STEPS_PER_RADIUS * O.dt)
 
     def settled():
-        return (_unbalanced() < p.settle_tolerance
-                and _max_speed(built.grain_ids) < speed_limit)
+        return (unbalanced_force() < p.settle_tolerance
+                and max_speed(built.grain_ids) < speed_limit)
 
     steps["settle"] = _run_until(settled, p.max_steps, "settling", built, advice)
     seconds["settle"] = time.perf_counter() - started
     weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
     log(f"prepare: settled in {steps['settle']} steps ({seconds['settle']:.1f} s), unbalanced force "
-        f"{_unbalanced():.2g}; weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of "
+        f"{unbalanced_force():.2g}; weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of "
         f"sigma_v)")
 
     # 3. oedometric compaction under the scene's gravity
@@ -351,7 +348,7 @@ def _make(scene, p, log):
     def compacted():
         s = wall_stresses()
         return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
-                and _unbalanced() < p.equilibrium_tolerance)
+                and unbalanced_force() < p.equilibrium_tolerance)
 
     steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built, advice)
     seconds["compact"] = time.perf_counter() - started
@@ -400,83 +397,5 @@ def _run_until(done, max_steps, stage, built, advice="", chunk=1000):
             raise PreparationError(f"sample preparation blew up during {stage} ({error}); {advice}") from None
         if done():
             return taken
-    raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {_unbalanced():.3g}, "
+    raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {unbalanced_force():.3g}, "
                            f"stresses {wall_stresses()})")
-
-
-def _unbalanced():
-    u = utils.unbalancedForce()
-    return u if u == u else math.inf  # NaN before the first contact
-
-
-def _max_speed(ids):
-    return max(O.bodies[i].state.vel.norm() for i in ids)
-
-
-def positions(grain_ids=None):
-    """Grain centres as an (N, 2) array (m), in packing order."""
-    ids = layer().grain_ids if grain_ids is None else grain_ids
-    return np.array([O.bodies[i].state.pos for i in ids])[:, :2]
-
-
-def box():
-    """The box on the wall faces, ((x0, y0), (x1, y1)) (m)."""
-    x0 = O.bodies[WALL_IDS["xmin"]].state.pos[0]
-    x1 = O.bodies[WALL_IDS["xmax"]].state.pos[0]
-    y0 = O.bodies[WALL_IDS["ymin"]].state.pos[1]
-    y1 = O.bodies[WALL_IDS["ymax"]].state.pos[1]
-    return np.array([[x0, y0], [x1, y1]])
-
-
-def current_packing():
-    """The grains as an lsmpqs Packing: centres, radii, box on the walls."""
-    ids = layer().grain_ids
-    return Packing(positions(ids), [O.bodies[i].shape.radius for i in ids], box())
-
-
-def wall_stresses(depth=None):
-    """Compression-positive wall stresses (Pa) from the forces of the last step.
-
-    Keys 'xmin', 'xmax', 'ymin', 'ymax', and 'sigma_v' (mean of ymin, ymax),
-    'sigma_h' (mean of xmin, xmax).  Stress = normal force / (length * depth).
-    Meaningless right after O.load (forces are not saved): step first.
-    """
-    depth = layer().depth if depth is None else depth
-    (x0, y0), (x1, y1) = box()
-    out = {}
-    for name, axis, length in (("xmin", 0, y1 - y0), ("xmax", 0, y1 - y0), ("ymin", 1, x1 - x0),
-                               ("ymax", 1, x1 - x0)):
-        out[name] = abs(O.forces.f(WALL_IDS[name])[axis]) / (length * depth)
-    out["sigma_v"] = (out["ymin"] + out["ymax"]) / 2
-    out["sigma_h"] = (out["xmin"] + out["xmax"]) / 2
-    return out
-
-
-def check_blowup(built=None, max_step_fraction=0.1):
-    """Raise DEMBlowUp if a grain has a NaN position, left the box, or runs away.
-
-    Runaway: a grain moving more than ``max_step_fraction`` of the smallest
-    radius in one time step.  Returns None when the state is sound.
-    """
-    built = built or layer()
-    ids = built.grain_ids
-    pos = np.array([O.bodies[i].state.pos for i in ids])
-    vel = np.array([O.bodies[i].state.vel for i in ids])
-    bad = ~np.isfinite(pos).all(axis=1) | ~np.isfinite(vel).all(axis=1)
-    if bad.any():
-        k = int(np.argmax(bad))
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) has position "
-                        f"{pos[k].tolist()}, velocity {vel[k].tolist()}")
-    lo, hi = box()
-    outside = ((pos[:, :2] < lo) | (pos[:, :2] > hi)).any(axis=1)
-    if outside.any():
-        k = int(np.argmax(outside))
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) at {pos[k, :2].tolist()} "
-                        f"is outside the walls {lo.tolist()} to {hi.tolist()}")
-    r_min = min(O.bodies[i].shape.radius for i in ids)
-    speed = np.linalg.norm(vel, axis=1)
-    k = int(np.argmax(speed))
-    if speed[k] * O.dt > max_step_fraction * r_min:
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) moves {speed[k]:.3g} m/s, "
-                        f"{speed[k] * O.dt / r_min:.3g} of the smallest radius per time step "
-                        f"(limit {max_step_fraction})")

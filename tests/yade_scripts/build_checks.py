@@ -15,6 +15,7 @@ import numpy as np
 from lsmpqs.packing import Packing
 from lsmpqs.scene import Scene
 from yade_bridge import build as B
+from yade_bridge import dem_state as D
 from yade_bridge import prepare as P
 
 W, O = B.W, B.O
@@ -150,9 +151,9 @@ def check_prepare(workdir, cohesion=False):
         O.run(1, True)
     out["triax_top"] = -triax.stress(B.WALL_IDS["ymax"])[1]
     out["triax_left"] = -triax.stress(B.WALL_IDS["xmin"])[0]
-    out["ours"] = P.wall_stresses()
+    out["ours"] = D.wall_stresses()
     continued = O.iter - start
-    fresh_after = P.positions()
+    fresh_after = D.positions()
     started = time.perf_counter()
     again = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
     out["reload_seconds"] = time.perf_counter() - started
@@ -161,9 +162,9 @@ def check_prepare(workdir, cohesion=False):
     out["reload_stresses"] = [again.sigma_v, again.sigma_h]
     out["reload_names"] = B.engine_names()
     O.run(continued, True)
-    out["after_reload_step"] = P.wall_stresses()
-    out["continued_alike"] = bool(np.array_equal(P.positions(), fresh_after))
-    out["continued_moved"] = float(np.abs(P.positions() - centres).max())
+    out["after_reload_step"] = D.wall_stresses()
+    out["continued_alike"] = bool(np.array_equal(D.positions(), fresh_after))
+    out["continued_moved"] = float(np.abs(D.positions() - centres).max())
     return out
 
 
@@ -236,8 +237,8 @@ def check_blowup(workdir):
     built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
     messages = {"sound": None}
     try:
-        P.check_blowup()
-    except P.DEMBlowUp as e:
+        D.check_blowup()
+    except D.DEMBlowUp as e:
         messages["sound"] = str(e)
     grain = O.bodies[built.grain_ids[3]]
     for name, action in (("nan", lambda: setattr(grain.state, "pos", (math.nan, 0, 0))),
@@ -246,9 +247,9 @@ def check_blowup(workdir):
         saved_pos, saved_vel = grain.state.pos, grain.state.vel
         action()
         try:
-            P.check_blowup()
+            D.check_blowup()
             messages[name] = None
-        except P.DEMBlowUp as e:
+        except D.DEMBlowUp as e:
             messages[name] = str(e)
         grain.state.pos, grain.state.vel = saved_pos, saved_vel
     return messages
