@@ -8,7 +8,9 @@ build
     build_layer, Layer, layer, layer_depth, engines, engine_names, find_engine,
     bond_contacts, WALL_IDS, FIRST_GRAIN_ID
 prepare
-    prepare_sample, Preparation, Sample, cache_key, PreparationError
+    prepare_sample, Preparation, Sample, PreparationError
+sample_cache
+    cache_key
 dem_state
     positions, box, current_packing, wall_stresses, unbalanced_force,
     max_speed, check_blowup, DEMBlowUp
@@ -20,7 +22,8 @@ import importlib
 _PUBLIC = {
     "build": ("build_layer", "Layer", "layer", "layer_depth", "engines", "engine_names", "find_engine",
               "bond_contacts", "WALL_IDS", "FIRST_GRAIN_ID"),
-    "prepare": ("prepare_sample", "Preparation", "Sample", "cache_key", "PreparationError"),
+    "prepare": ("prepare_sample", "Preparation", "Sample", "PreparationError"),
+    "sample_cache": ("cache_key",),
     "dem_state": ("positions", "box", "current_packing", "wall_stresses", "unbalanced_force", "max_speed",
                   "check_blowup", "DEMBlowUp"),
     "noremote": ("close_servers",),

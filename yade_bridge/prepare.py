@@ -23,49 +23,40 @@ model"), for a 2D sample built by :mod:`yade_bridge.build`:
 The servo stays in O.engines (label 'triax', holding sigma_v) in the
 prepared sample; remove it for a fixed top wall.
 
-The sample is saved with ``O.save`` in ``cache_dir`` under a name that hashes
-every input of the protocol (the Preparation, the scene's mechanical
-parameters, yade's version), and loaded from there next time.  ``O.load``
-does not restore a simulation bit for bit (the run goes on differently
-from the state in memory), so a freshly prepared sample is saved and loaded
-back too: the run always continues from the saved state, and gives the same
-numbers whether the sample was prepared or loaded.  A cache file is not
-trusted: the inputs stored in it must equal the requested ones, a file that
-cannot be read is reported by name, and either way the sample is prepared
-again; the engines (and O.dt) are rebuilt from the scene after every load,
-never taken from the file.
+The sample is saved with ``O.save`` in ``cache_dir`` and loaded from there
+next time (:mod:`yade_bridge.sample_cache`: the file's name, and when a file
+is not used).  ``O.load`` does not restore a simulation bit for bit (the run
+goes on differently from the state in memory), so a freshly prepared sample
+is saved and loaded back too: the run always continues from the saved state,
+and gives the same numbers whether the sample was prepared or loaded.  The
+engines (and O.dt) are rebuilt from the scene after every load, never taken
+from the file.
 
 Stresses are compression-positive, in Pa: wall force / (wall length * depth),
 depth the layer thickness of :mod:`yade_bridge.build`.
 """
-from dataclasses import asdict, dataclass, field
-import gzip
-import hashlib
+from dataclasses import dataclass, field
 import json
 import math
 import os
 import tempfile
 import time
-import uuid
 
 import numpy as np
 
 from . import build as _build
-from .build import O, W, WALL_IDS, layer, utils, yade
+from .build import O, W, WALL_IDS, layer, utils
 from .dem_state import DEMBlowUp, check_blowup, current_packing, max_speed, unbalanced_force, wall_stresses
+from .sample_cache import cache_path, partial_path, read_sample, tag_sample
 from lsmpqs.packing import Packing
 from lsmpqs.scene import SceneError
 
-FORMAT = 2  # bump when the protocol changes, so old cache files are not reused
 STANDARD_GRAVITY = 9.81
 DT_FRACTION = 0.5  # O.dt = DT_FRACTION * PWaveTimeStep(), as build_layer sets it
 DENSE_FRACTION = 0.82  # area fraction of a compacted 2D disk packing, for sizing the box
-SAMPLE_TAG = "lsmpqs_sample"
 MAX_STRESS_STRAIN = 0.01  # sigma_v / young above this: contacts overlap too much for a sound DEM sample
 SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many steps to move its radius
-# scene fields that change the prepared sample (the rest only matter once gas flows)
-_MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
-               "cohesion_radius", "young", "poisson", "density", "gravity_vector")
+_RECORDED = ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")  # Sample fields kept in the file
 
 
 class PreparationError(RuntimeError):
@@ -155,36 +146,6 @@ class Sample:
     seconds: dict = field(default_factory=dict)
 
 
-def _inputs(scene, preparation):
-    """Everything that determines the prepared sample, as stored in the cache file (JSON types)."""
-    attrs = scene.to_attrs()
-    inputs = {"format": FORMAT, "yade": yade.config.version,
-              "preparation": asdict(preparation),
-              "scene": {name: attrs.get(name) for name in _MECHANICAL}}
-    return json.loads(json.dumps(inputs, sort_keys=True))
-
-
-def cache_key(scene, preparation):
-    """Hash of everything that determines the prepared sample."""
-    return hashlib.sha256(json.dumps(_inputs(scene, preparation), sort_keys=True).encode()).hexdigest()[:20]
-
-
-def _differences(stored, wanted, prefix=""):
-    """'name stored (asked wanted)' for every leaf of two nested dicts that differs."""
-    if not (isinstance(stored, dict) and isinstance(wanted, dict)):
-        return [] if stored == wanted else [f"{prefix} {stored!r} (asked {wanted!r})"]
-    out = []
-    for name in sorted(set(stored) | set(wanted)):
-        out += _differences(stored.get(name), wanted.get(name), f"{prefix}.{name}" if prefix else name)
-    return out
-
-
-def _unique(path):
-    """A name beside ``path`` no other process or call uses (O.save picks the format by the suffix)."""
-    stem = path[:-len(".yade.gz")] if path.endswith(".yade.gz") else path
-    return f"{stem}.{os.getpid()}-{uuid.uuid4().hex}.partial.yade.gz"
-
-
 def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
     """The prepared sample for ``scene``: loaded from ``cache_dir`` or made, saved and loaded back.
 
@@ -216,21 +177,15 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
         raise SceneError(f"prepare_sample needs a scene with mobility 'dem', got {scene.mobility!r}: prepare the "
                          "sample with the DEM scene, then run the fixed or kinematic scene on its packing")
     log = log or (lambda line: None)
-    path = None
-    if cache_dir is not None:
-        os.makedirs(cache_dir, exist_ok=True)
-        path = os.path.join(os.path.abspath(cache_dir), f"sample-{cache_key(scene, preparation)}.yade.gz")
-        if os.path.exists(path):
-            sample = _load(path, scene, preparation, log)
-            if sample is not None:
-                log(f"prepare: loaded {path}")
-                return sample
+    path = None if cache_dir is None else cache_path(cache_dir, scene, preparation)
+    if path is not None and os.path.exists(path):
+        sample = _load(path, scene, preparation, log)
+        if sample is not None:
+            log(f"prepare: loaded {path}")
+            return sample
     made = _make(scene, preparation, log)
-    record = {k: getattr(made, k) for k in ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")}
-    record["inputs"] = _inputs(scene, preparation)
-    record["preparation"] = asdict(preparation)
-    O.tags[SAMPLE_TAG] = json.dumps(record)
-    partial = _unique(path or os.path.join(tempfile.gettempdir(), "lsmpqs-sample.yade.gz"))
+    tag_sample({k: getattr(made, k) for k in _RECORDED}, scene, preparation)
+    partial = partial_path(path or os.path.join(tempfile.gettempdir(), "lsmpqs-sample.yade.gz"))
     try:
         O.save(partial)
         sample = _load(partial, scene, preparation, log)  # go on from the saved state, as a cached run does
@@ -248,28 +203,10 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
 
 def _load(path, scene, preparation, log):
     """The sample in ``path`` loaded into O with engines and O.dt rebuilt, or None (why is logged)."""
-    try:
-        with gzip.open(path, "rb") as stream:  # reads the whole file: a truncated or damaged one fails here
-            while stream.read(1 << 20):
-                pass
-        O.load(path)
-        made = json.loads(O.tags[SAMPLE_TAG])
-        info = json.loads(O.tags[_build.TAG])
-        stored = made["inputs"]
-        grains = len(layer().grain_ids)
-    except Exception as error:  # noqa: BLE001 (whatever is wrong with the file, it is not used)
-        log(f"prepare: cache file {path} is damaged or not a prepared sample ({type(error).__name__}: {error}); "
-            "preparing the sample again")
+    records = read_sample(path, scene, preparation, log)
+    if records is None:
         return None
-    differs = _differences(stored, _inputs(scene, preparation))
-    if differs:
-        log(f"prepare: cache file {path} was made with other inputs ({'; '.join(differs)}); preparing the "
-            "sample again")
-        return None
-    if grains != preparation.n_grains:
-        log(f"prepare: cache file {path} holds {grains} grains, not {preparation.n_grains}; preparing the sample "
-            "again")
-        return None
+    made, info = records
     # the cached sample may have been made by a scene with other non-mechanical settings
     info["scene"] = scene.to_attrs()
     O.tags[_build.TAG] = json.dumps(info)

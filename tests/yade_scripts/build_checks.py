@@ -17,6 +17,7 @@ from lsmpqs.scene import Scene
 from yade_bridge import build as B
 from yade_bridge import dem_state as D
 from yade_bridge import prepare as P
+from yade_bridge import sample_cache as C
 
 W, O = B.W, B.O
 MATERIAL = dict(gamma=0.05, young=1e8, density=2650.0)
@@ -187,7 +188,7 @@ def _prepare_logged(scene, preparation, folder):
 def check_cache_other_seed(workdir, source):
     """The seed-1 sample copied under the name of seed 2, then seed 2 asked for."""
     scene, seed2 = smoke_scene(), dataclasses.replace(SMOKE, seed=2)
-    path = os.path.join(workdir, f"sample-{P.cache_key(scene, seed2)}.yade.gz")
+    path = os.path.join(workdir, f"sample-{C.cache_key(scene, seed2)}.yade.gz")
     shutil.copyfile(_cached_file(source), path)
     sample, lines = _prepare_logged(scene, seed2, workdir)
     seed1, _ = _prepare_logged(scene, SMOKE, source)
@@ -195,7 +196,7 @@ def check_cache_other_seed(workdir, source):
     return {"lines": lines, "from_cache": sample.from_cache, "path": path,
             "same_as_seed1": bool(np.array_equal(sample.packing.centres, seed1.packing.centres)),
             "seed1_from_cache": seed1.from_cache, "again_from_cache": again.from_cache,
-            "stored_seed": json.loads(O.tags[P.SAMPLE_TAG])["inputs"]["preparation"]["seed"]}
+            "stored_seed": json.loads(O.tags[C.SAMPLE_TAG])["inputs"]["preparation"]["seed"]}
 
 
 def check_cache_truncated(workdir, source):
@@ -229,7 +230,7 @@ def check_cache_pyrunner(workdir, source):
     O.load(path)
     O.run(10, True)
     out["ran_as_loaded"] = os.path.exists(marker)  # the control: the file's engines do run the command
-    out["temporary_names"] = [P._unique(path) for _ in range(2)]
+    out["temporary_names"] = [C.partial_path(path) for _ in range(2)]
     return out
 
 
