@@ -233,16 +233,28 @@ def _engines(scene, p):
 
 
 def _make(scene, p, log):
-    steps, seconds = {}, {}
+    """The sample made by the protocol's stages (module docstring) in a new simulation, not yet saved."""
     advice = _blowup_advice(scene, p)
+    steps, seconds = {}, {}
+    started = time.perf_counter()  # the settling time includes making the cloud
+    built, width = _cloud(scene, p, log)
+    steps["settle"], seconds["settle"] = _settle(built, width, p, advice, log, started)
+    steps["compact"], seconds["compact"] = _compact(scene, built, p, advice, log)
+    bonds = 0
+    if scene.cohesion:
+        bonds, steps["bond"], seconds["bond"] = _bond(built, p, advice, log)
+    s = wall_stresses()
+    return Sample(current_packing(), s["sigma_v"], s["sigma_h"], s["sigma_h"] / s["sigma_v"], built.depth,
+                  bonds, None, False, steps, seconds)
+
+
+def _cloud(scene, p, log):
+    """Stage 1: a loose cloud of grains, r_max clear of the walls, built as a layer; (Layer, box width)."""
+    from yade import pack
     r_max = 2 * p.r_min
     mean_area = math.pi * 7.0 / 3.0 * p.r_min ** 2  # pi E[r^2], r uniform in [r_min, 2 r_min]
     width = math.sqrt(p.n_grains * mean_area / (DENSE_FRACTION * p.aspect))
     height = p.n_grains * mean_area / (p.cloud_fraction * width)
-
-    # 1. loose cloud, r_max clear of the walls
-    started = time.perf_counter()
-    from yade import pack
     cloud = pack.SpherePack()
     placed = cloud.makeCloud((r_max, r_max, 0), (width - r_max, height - r_max, 0), rMean=1.5 * p.r_min,
                              rRelFuzz=1.0 / 3.0, num=p.n_grains, seed=p.seed)
@@ -252,14 +264,16 @@ def _make(scene, p, log):
     centres = np.array([c for c, r in cloud])[:, :2]
     radii = np.array([r for c, r in cloud])
     built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping,
-                                 dt_fraction=DT_FRACTION)
-    newton = _build.find_engine(W.NewtonIntegrator)
+                               dt_fraction=DT_FRACTION)
     log(f"prepare: {p.n_grains} grains, r in [{radii.min():.3g}, {radii.max():.3g}] m, box {width:.3g} x "
         f"{height:.3g} m, depth {built.depth:.3g} m, dt {O.dt:.3g} s")
+    return built, width
 
-    # 2. settle under scaled gravity
+
+def _settle(built, width, p, advice, log, started):
+    """Stage 2: settle under gravity x gravity_scale; (steps, seconds since ``started``)."""
     settle_gravity = p.gravity_scale * STANDARD_GRAVITY
-    newton.gravity = (0, -settle_gravity, 0)
+    _build.find_engine(W.NewtonIntegrator).gravity = (0, -settle_gravity, 0)
     log(f"prepare: settling under gravity x {p.gravity_scale:g} ({settle_gravity:.4g} m/s^2)")
     speed_limit = p.r_min / (SETTLE_STEPS_PER_RADIUS * O.dt)
 
@@ -267,44 +281,47 @@ def _make(scene, p, log):
         return (unbalanced_force() < p.settle_tolerance
                 and max_speed(built.grain_ids) < speed_limit)
 
-    steps["settle"] = _run_until(settled, p.max_steps, "settling", built, advice)
-    seconds["settle"] = time.perf_counter() - started
+    steps = _run_until(settled, p.max_steps, "settling", built, advice)
+    seconds = time.perf_counter() - started
     weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
-    log(f"prepare: settled in {steps['settle']} steps ({seconds['settle']:.1f} s), unbalanced force "
-        f"{unbalanced_force():.2g}; weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of "
-        f"sigma_v)")
+    log(f"prepare: settled in {steps} steps ({seconds:.1f} s), unbalanced force {unbalanced_force():.2g}; "
+        f"weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of sigma_v)")
+    return steps, seconds
 
-    # 3. oedometric compaction under the scene's gravity
+
+def _compact(scene, built, p, advice, log):
+    """Stage 3: oedometric compaction under the scene's gravity, the top wall on the grains; (steps, seconds)."""
     started = time.perf_counter()
-    newton.gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
+    _build.find_engine(W.NewtonIntegrator).gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
     top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in built.grain_ids)
     O.bodies[WALL_IDS["ymax"]].state.pos = (O.bodies[WALL_IDS["ymax"]].state.pos[0], top,
                                             O.bodies[WALL_IDS["ymax"]].state.pos[2])
     O.engines = O.engines[:-1] + [_servo(p)] + O.engines[-1:]
-
-    def compacted():
-        s = wall_stresses()
-        return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
-                and unbalanced_force() < p.equilibrium_tolerance)
-
-    steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built, advice)
-    seconds["compact"] = time.perf_counter() - started
+    steps = _run_until(lambda: _compacted(p), p.max_steps, "compaction", built, advice)
+    seconds = time.perf_counter() - started
     s = wall_stresses()
-    log(f"prepare: compacted in {steps['compact']} steps ({seconds['compact']:.1f} s): sigma_v "
-        f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa, K0 {s['sigma_h'] / s['sigma_v']:.3f}")
+    log(f"prepare: compacted in {steps} steps ({seconds:.1f} s): sigma_v {s['sigma_v']:.5g} Pa, sigma_h "
+        f"{s['sigma_h']:.5g} Pa, K0 {s['sigma_h'] / s['sigma_v']:.3f}")
+    return steps, seconds
 
-    # 4. bonds
-    bonds = 0
-    if scene.cohesion:
-        started = time.perf_counter()
-        bonds = _build.bond_contacts()
-        steps["bond"] = 2 + _run_until(compacted, p.max_steps, "equilibrium after bonding", built, advice)
-        seconds["bond"] = time.perf_counter() - started
-        s = wall_stresses()
-        log(f"prepare: {bonds} bonds; back to equilibrium in {steps['bond']} steps: sigma_v "
-            f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa")
-    return Sample(current_packing(), s["sigma_v"], s["sigma_h"], s["sigma_h"] / s["sigma_v"], built.depth,
-                  bonds, None, False, steps, seconds)
+
+def _bond(built, p, advice, log):
+    """Stage 4: every grain-grain contact bonded, then back to equilibrium; (bonds, steps, seconds)."""
+    started = time.perf_counter()
+    bonds = _build.bond_contacts()
+    steps = 2 + _run_until(lambda: _compacted(p), p.max_steps, "equilibrium after bonding", built, advice)
+    seconds = time.perf_counter() - started
+    s = wall_stresses()
+    log(f"prepare: {bonds} bonds; back to equilibrium in {steps} steps: sigma_v {s['sigma_v']:.5g} Pa, sigma_h "
+        f"{s['sigma_h']:.5g} Pa")
+    return bonds, steps, seconds
+
+
+def _compacted(p):
+    """Compacted: sigma_v within ``stress_tolerance`` of its target and the unbalanced force below tolerance."""
+    s = wall_stresses()
+    return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
+            and unbalanced_force() < p.equilibrium_tolerance)
 
 
 def _blowup_advice(scene, p):
