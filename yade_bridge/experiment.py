@@ -94,18 +94,11 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for name in VARIANTS:
         path = os.path.join(out, f"{name}.h5")
         if done[name]:
-            run_file = RunFile.open(path)
-            solver = run_file.solver(settings)
-            if FAILURE in run_file.attrs:
-                del run_file.attrs[FAILURE]  # the failed step is tried again
+            solver, run_file = _reopen(path, settings)
         else:
             solver = PQSSolver(packing, voxels_per_radius, inlet=None, outlet=outlet, settings=settings,
                                gas_source=gas_source)
-            run_file = RunFile.create(path, solver, "drainage", schedule, grains=models[name])
-            effects = scene.effects() if name == "movable" else [e for e in scene.effects() if e not in
-                                                                     ("dem", "friction", "cohesion", "gravity")]
-            run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects),
-                                   "length_unit_m": length_unit})
+            run_file = _create_run_file(path, solver, schedule, models[name], scene, length_unit)
         variants[name] = Variant(name, path, solver, models[name], run_file)
         if wanted(progress, sys.stdout):
             solver.heartbeat = Heartbeat(stream=sys.stdout, prefix=f"{name:>7}")
@@ -115,8 +108,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     if done["movable"]:
         models["movable"].apply(movable.run_file.steps()["forces"][-1])  # O.save does not keep them
         log(f"resumed after step {done['movable']} (fixed: {done['fixed']}) from {out}")
-    log(f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>7} {'DEM steps':>9} {'max d':>6} "
-        f"{'med d':>6} {'perc f/m':>8} {'reach f/m (r)':>14} {'sv kPa':>7} {'sh kPa':>7} {'time s':>7}")
+    log(TABLE_HEADER)
     started = time.perf_counter()
     first = min(done.values())
     if until_percolation and first and all(v.run_file.steps()["percolated"][-1] for v in variants.values()):
@@ -124,31 +116,18 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for index in range(first, len(schedule)):
         curvature = schedule[index]
         if index >= done["movable"]:
-            try:
-                rec_m, step_m = movable.step(curvature)
-            except (PackingError, DEMBlowUp) as error:
-                log(f"stopped at C r = {curvature:g}: {error}\n"
-                    f"every completed step is in the run files in {out}")
-                if isinstance(error, DEMBlowUp):
-                    movable.run_file.attrs[FAILURE] = f"at C r = {curvature:g}: {error}"
+            stepped = _movable_step(movable, curvature, out, log)
+            if stepped is None:
                 break
+            rec_m, step_m = stepped
             _checkpoint(state, index + 1, models["movable"], step_m.forces)
         if index >= done["fixed"]:
-            dem_iterations = O.iter
-            rec_f, _ = fixed.step(curvature)
-            if O.iter != dem_iterations:
-                raise RuntimeError("the fixed-grain variant stepped the DEM")
+            rec_f = _fixed_step(fixed, curvature)
         if index < max(done.values()):
             continue  # one variant was already past this step: nothing new to show for both
-        x = step_m.extras
-        pc = scene.gamma * curvature / length_unit / 1e3
-        log(f"[{index + 1:>3}/{len(schedule)}] {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} "
-            f"{rec_m.water_saturation:7.4f} {x['dem_steps']:>9} {x['max_displacement']:6.3f} "
-            f"{x['median_displacement']:6.3f} {_yes(rec_f.percolated):>4}/{_yes(rec_m.percolated):<3} "
-            f"{fixed.pattern().reach:6.1f}/{movable.pattern().reach:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
-            f"{x['sigma_h'] / 1e3:7.2f} {time.perf_counter() - started:7.1f}"
-            + ("  DEM CAPPED" if x["dem_capped"] else "")
-            + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
+        log(_table_row(f"[{index + 1:>3}/{len(schedule)}]", curvature, scene.gamma * curvature / length_unit / 1e3,
+                       (rec_f, rec_m), (fixed.pattern().reach, movable.pattern().reach), step_m.extras,
+                       time.perf_counter() - started))
         sys.stdout.flush()
         if until_percolation and rec_m.percolated and rec_f.percolated:
             log("both variants percolated: the schedule stops here")
@@ -156,6 +135,68 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for variant in variants.values():
         variant.run_file.close()
     return {name: variant.path for name, variant in variants.items()}
+
+
+def _movable_step(movable, curvature, out, log):
+    """The movable variant's (record, grain step) at ``curvature``, or None when the grains end the run.
+
+    A grain leaving the flow domain ends it with every completed step kept; a
+    DEM blow-up too, and it is recorded in the run file as the variant's failure.
+    """
+    try:
+        return movable.step(curvature)
+    except (PackingError, DEMBlowUp) as error:
+        log(f"stopped at C r = {curvature:g}: {error}\n"
+            f"every completed step is in the run files in {out}")
+        if isinstance(error, DEMBlowUp):
+            movable.run_file.attrs[FAILURE] = f"at C r = {curvature:g}: {error}"
+        return None
+
+
+def _fixed_step(fixed, curvature):
+    """The fixed variant's record at ``curvature``; checks that it did not step the DEM."""
+    dem_iterations = O.iter
+    record, _ = fixed.step(curvature)
+    if O.iter != dem_iterations:
+        raise RuntimeError("the fixed-grain variant stepped the DEM")
+    return record
+
+
+def _reopen(path, settings):
+    """The solver and the open run file of a variant resumed from ``path``; a recorded failure is cleared."""
+    run_file = RunFile.open(path)
+    solver = run_file.solver(settings)
+    if FAILURE in run_file.attrs:
+        del run_file.attrs[FAILURE]  # the failed step is tried again
+    return solver, run_file
+
+
+def _create_run_file(path, solver, schedule, model, scene, length_unit):
+    """A new run file for ``solver`` and the grain ``model``, with the scene and the effects the variant simulates.
+
+    Grains the DEM does not move simulate the scene's effects but the DEM's own.
+    """
+    run_file = RunFile.create(path, solver, "drainage", schedule, grains=model)
+    effects = scene.effects() if model.name == "dem" else [e for e in scene.effects() if e not in
+                                                            ("dem", "friction", "cohesion", "gravity")]
+    run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects), "length_unit_m": length_unit})
+    return run_file
+
+
+TABLE_HEADER = (f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>7} {'DEM steps':>9} {'max d':>6} "
+                f"{'med d':>6} {'perc f/m':>8} {'reach f/m (r)':>14} {'sv kPa':>7} {'sh kPa':>7} {'time s':>7}")
+
+
+def _table_row(step, curvature, pc, records, reaches, extras, seconds):
+    """The row of ``TABLE_HEADER`` for one step: the (fixed, movable) records and gas reaches, the DEM's extras."""
+    (rec_f, rec_m), (reach_f, reach_m), x = records, reaches, extras
+    return (f"{step} {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} "
+            f"{rec_m.water_saturation:7.4f} {x['dem_steps']:>9} {x['max_displacement']:6.3f} "
+            f"{x['median_displacement']:6.3f} {_yes(rec_f.percolated):>4}/{_yes(rec_m.percolated):<3} "
+            f"{reach_f:6.1f}/{reach_m:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
+            f"{x['sigma_h'] / 1e3:7.2f} {seconds:7.1f}"
+            + ("  DEM CAPPED" if x["dem_capped"] else "")
+            + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
 
 
 def _checkpoint(state, completed, model, forces):
