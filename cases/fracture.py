@@ -54,7 +54,7 @@ from lsmpqs.injection import pore_injection  # noqa: E402
 from lsmpqs.outputs import write_case_outputs  # noqa: E402
 from lsmpqs.pqs import curvature_schedule  # noqa: E402
 from lsmpqs.scene import Scene  # noqa: E402
-from yade_bridge import experiment  # noqa: E402
+from yade_bridge import comparison_figures, experiment  # noqa: E402
 from yade_bridge.coupling import CouplingSettings  # noqa: E402
 from yade_bridge.prepare import Preparation, PreparationError, prepare_sample  # noqa: E402
 
@@ -101,7 +101,7 @@ runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, co
 
 # What happened, and where the time went; a run the DEM failed exits non-zero
 outcome = experiment.report(runs, L, p.r_min)
-for path in experiment.figures(runs, p.out, L, p.r_min, scene.gamma, sample.sigma_v, sample.sigma_h):
+for path in comparison_figures.figures(runs, p.out, L, p.r_min, scene.gamma, sample.sigma_v, sample.sigma_h):
     print(f"figure: {path}")
 for path in write_case_outputs(runs, p.out, L, scene.gamma):
     print(f"written: {path}")
