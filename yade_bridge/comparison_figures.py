@@ -23,18 +23,20 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     units of sigma'_v above each column; gas connected to its source orange,
     cut-off gas purple, grains filled by their displacement since the start
     (colour bar, micrometres), their start positions dashed, and a scale
-    bar in micrometres.  None when a variant has no completed step.
+    bar in micrometres.  No figure (an empty tuple) when a variant has no
+    completed step.
     """
-    import matplotlib.colors
-
     runs = {name: _snapshots(path) for name, path in paths.items()}
     done = min(len(run["steps"]["curvature"]) for run in runs.values())
     if not done:
         return ()
     to_kpa = gamma / length_unit / 1e3          # Pc (kPa) per unit of the solver's curvature
-    to_um = length_unit * 1e6                   # micrometres per solver length unit
-    written = []
+    return (_capillary_curves(runs, out, to_kpa, r_min, gamma, sigma_v, sigma_h)
+            + _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v))
 
+
+def _capillary_curves(runs, out, to_kpa, r_min, gamma, sigma_v, sigma_h):
+    """The figure ``capillary_curves`` (see figures); the paths written."""
     fig, axes = plot.figure(1, width=4.8, height=3.8)
     ax = axes[0]
     for name, run in runs.items():
@@ -51,8 +53,14 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     right.set_ylabel("curvature $C\\,r_{min}$")
     ax.set_title(f"gas injection, r$_{{min}}$ = {r_min * 1e6:g} $\\mu$m, $\\gamma$ = {gamma:g} N/m", fontsize=9)
     plot.legend_with_percolation(ax, fontsize=7, loc="center left")
-    written += plot.save(fig, os.path.join(out, "capillary_curves.png"))
+    return plot.save(fig, os.path.join(out, "capillary_curves.png"))
 
+
+def _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v):
+    """The figure ``gas_configurations`` (see figures) of the first ``done`` steps; the paths written."""
+    import matplotlib.colors
+
+    to_um = length_unit * 1e6                   # micrometres per solver length unit
     shown = sorted({int(round(k)) for k in np.linspace(0, done - 1, min(STAGES, done))})
     start = runs["movable"]["packing"].centres
     radii = runs["movable"]["packing"].radii
@@ -87,8 +95,7 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     fig.subplots_adjust(left=0.05, right=0.86, bottom=0.4 / height, top=1 - 0.5 / height, wspace=0.05, hspace=0.04)
     plot.displacement_colorbar(fig, axes, norm, "grain displacement ($\\mu$m)")
     plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
-    written += plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
-    return written
+    return plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
 
 
 def _snapshots(path):
