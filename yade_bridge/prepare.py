@@ -32,8 +32,8 @@ and gives the same numbers whether the sample was prepared or loaded.  The
 engines (and O.dt) are rebuilt from the scene after every load, never taken
 from the file.
 
-Stresses are compression-positive, in Pa: wall force / (wall length * depth),
-depth the layer thickness of :mod:`yade_bridge.build`.
+Stresses are those of :func:`yade_bridge.dem_state.wall_stresses` (Pa,
+compression positive).
 """
 from dataclasses import dataclass, field
 import json
