@@ -173,7 +173,8 @@ def _reopen(path, settings):
 def _create_run_file(path, solver, schedule, model, scene, length_unit):
     """A new run file for ``solver`` and the grain ``model``, with the scene and the effects the variant simulates.
 
-    Grains the DEM does not move simulate the scene's effects but the DEM's own.
+    Grains the DEM does not move simulate the scene's effects less the DEM's
+    (dem, friction, cohesion, gravity).
     """
     run_file = RunFile.create(path, solver, "drainage", schedule, grains=model)
     effects = scene.effects() if model.name == "dem" else [e for e in scene.effects() if e not in
