@@ -1,4 +1,4 @@
-"""Fixed against movable grains on one prepared sample: the loop, the table, the outcome, the figures.
+"""Fixed against movable grains on one prepared sample: the loop, the table, the outcome.
 
 The case scripts keep only their parameters; this module runs both
 variants through the same curvature schedule, step by step, prints one row
@@ -7,6 +7,7 @@ separates capillary invasion from fracturing (``lsmpqs.patterns``).
 
 The fixed variant never touches the DEM: it is plain lsmpqs on the
 prepared grain positions (checked: O.iter does not change while it runs).
+The figures of both variants are drawn by :mod:`yade_bridge.comparison_figures`.
 """
 from dataclasses import dataclass
 import json
@@ -17,8 +18,6 @@ import uuid
 
 import numpy as np
 
-from lsmpqs import plot
-from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
 from lsmpqs.patterns import gas_pattern
@@ -29,7 +28,7 @@ from lsmpqs.progress import Heartbeat, wanted
 
 from .build import O
 from .coupling import DemGrains
-from .prepare import DEMBlowUp
+from .dem_state import DEMBlowUp
 
 VARIANTS = ("fixed", "movable")
 FAILURE = "failure"                 # run-file attribute: why the variant stopped without a physical result
@@ -94,18 +93,11 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for name in VARIANTS:
         path = os.path.join(out, f"{name}.h5")
         if done[name]:
-            run_file = RunFile.open(path)
-            solver = run_file.solver(settings)
-            if FAILURE in run_file.attrs:
-                del run_file.attrs[FAILURE]  # the failed step is tried again
+            solver, run_file = _reopen(path, settings)
         else:
             solver = PQSSolver(packing, voxels_per_radius, inlet=None, outlet=outlet, settings=settings,
                                gas_source=gas_source)
-            run_file = RunFile.create(path, solver, "drainage", schedule, grains=models[name])
-            effects = scene.effects() if name == "movable" else [e for e in scene.effects() if e not in
-                                                                     ("dem", "friction", "cohesion", "gravity")]
-            run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects),
-                                   "length_unit_m": length_unit})
+            run_file = _create_run_file(path, solver, schedule, models[name], scene, length_unit)
         variants[name] = Variant(name, path, solver, models[name], run_file)
         if wanted(progress, sys.stdout):
             solver.heartbeat = Heartbeat(stream=sys.stdout, prefix=f"{name:>7}")
@@ -115,8 +107,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     if done["movable"]:
         models["movable"].apply(movable.run_file.steps()["forces"][-1])  # O.save does not keep them
         log(f"resumed after step {done['movable']} (fixed: {done['fixed']}) from {out}")
-    log(f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>7} {'DEM steps':>9} {'max d':>6} "
-        f"{'med d':>6} {'perc f/m':>8} {'reach f/m (r)':>14} {'sv kPa':>7} {'sh kPa':>7} {'time s':>7}")
+    log(TABLE_HEADER)
     started = time.perf_counter()
     first = min(done.values())
     if until_percolation and first and all(v.run_file.steps()["percolated"][-1] for v in variants.values()):
@@ -124,31 +115,18 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for index in range(first, len(schedule)):
         curvature = schedule[index]
         if index >= done["movable"]:
-            try:
-                rec_m, step_m = movable.step(curvature)
-            except (PackingError, DEMBlowUp) as error:
-                log(f"stopped at C r = {curvature:g}: {error}\n"
-                    f"every completed step is in the run files in {out}")
-                if isinstance(error, DEMBlowUp):
-                    movable.run_file.attrs[FAILURE] = f"at C r = {curvature:g}: {error}"
+            stepped = _movable_step(movable, curvature, out, log)
+            if stepped is None:
                 break
+            rec_m, step_m = stepped
             _checkpoint(state, index + 1, models["movable"], step_m.forces)
         if index >= done["fixed"]:
-            dem_iterations = O.iter
-            rec_f, _ = fixed.step(curvature)
-            if O.iter != dem_iterations:
-                raise RuntimeError("the fixed-grain variant stepped the DEM")
+            rec_f = _fixed_step(fixed, curvature)
         if index < max(done.values()):
             continue  # one variant was already past this step: nothing new to show for both
-        x = step_m.extras
-        pc = scene.gamma * curvature / length_unit / 1e3
-        log(f"[{index + 1:>3}/{len(schedule)}] {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} "
-            f"{rec_m.water_saturation:7.4f} {x['dem_steps']:>9} {x['max_displacement']:6.3f} "
-            f"{x['median_displacement']:6.3f} {_yes(rec_f.percolated):>4}/{_yes(rec_m.percolated):<3} "
-            f"{fixed.pattern().reach:6.1f}/{movable.pattern().reach:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
-            f"{x['sigma_h'] / 1e3:7.2f} {time.perf_counter() - started:7.1f}"
-            + ("  DEM CAPPED" if x["dem_capped"] else "")
-            + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
+        log(_table_row(f"[{index + 1:>3}/{len(schedule)}]", curvature, scene.gamma * curvature / length_unit / 1e3,
+                       (rec_f, rec_m), (fixed.pattern().reach, movable.pattern().reach), step_m.extras,
+                       time.perf_counter() - started))
         sys.stdout.flush()
         if until_percolation and rec_m.percolated and rec_f.percolated:
             log("both variants percolated: the schedule stops here")
@@ -156,6 +134,69 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     for variant in variants.values():
         variant.run_file.close()
     return {name: variant.path for name, variant in variants.items()}
+
+
+def _movable_step(movable, curvature, out, log):
+    """The movable variant's (record, grain step) at ``curvature``, or None when the grains end the run.
+
+    A grain leaving the flow domain ends it with every completed step kept; a
+    DEM blow-up too, and it is recorded in the run file as the variant's failure.
+    """
+    try:
+        return movable.step(curvature)
+    except (PackingError, DEMBlowUp) as error:
+        log(f"stopped at C r = {curvature:g}: {error}\n"
+            f"every completed step is in the run files in {out}")
+        if isinstance(error, DEMBlowUp):
+            movable.run_file.attrs[FAILURE] = f"at C r = {curvature:g}: {error}"
+        return None
+
+
+def _fixed_step(fixed, curvature):
+    """The fixed variant's record at ``curvature``; checks that it did not step the DEM."""
+    dem_iterations = O.iter
+    record, _ = fixed.step(curvature)
+    if O.iter != dem_iterations:
+        raise RuntimeError("the fixed-grain variant stepped the DEM")
+    return record
+
+
+def _reopen(path, settings):
+    """The solver and the open run file of a variant resumed from ``path``; a recorded failure is cleared."""
+    run_file = RunFile.open(path)
+    solver = run_file.solver(settings)
+    if FAILURE in run_file.attrs:
+        del run_file.attrs[FAILURE]  # the failed step is tried again
+    return solver, run_file
+
+
+def _create_run_file(path, solver, schedule, model, scene, length_unit):
+    """A new run file for ``solver`` and the grain ``model``, with the scene and the effects the variant simulates.
+
+    Grains the DEM does not move simulate the scene's effects less the DEM's
+    (dem, friction, cohesion, gravity).
+    """
+    run_file = RunFile.create(path, solver, "drainage", schedule, grains=model)
+    effects = scene.effects() if model.name == "dem" else [e for e in scene.effects() if e not in
+                                                            ("dem", "friction", "cohesion", "gravity")]
+    run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects), "length_unit_m": length_unit})
+    return run_file
+
+
+TABLE_HEADER = (f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>7} {'DEM steps':>9} {'max d':>6} "
+                f"{'med d':>6} {'perc f/m':>8} {'reach f/m (r)':>14} {'sv kPa':>7} {'sh kPa':>7} {'time s':>7}")
+
+
+def _table_row(step, curvature, pc, records, reaches, extras, seconds):
+    """The row of ``TABLE_HEADER`` for one step: the (fixed, movable) records and gas reaches, the DEM's extras."""
+    (rec_f, rec_m), (reach_f, reach_m), x = records, reaches, extras
+    return (f"{step} {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} "
+            f"{rec_m.water_saturation:7.4f} {x['dem_steps']:>9} {x['max_displacement']:6.3f} "
+            f"{x['median_displacement']:6.3f} {_yes(rec_f.percolated):>4}/{_yes(rec_m.percolated):<3} "
+            f"{reach_f:6.1f}/{reach_m:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
+            f"{x['sigma_h'] / 1e3:7.2f} {seconds:7.1f}"
+            + ("  DEM CAPPED" if x["dem_capped"] else "")
+            + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
 
 
 def _checkpoint(state, completed, model, forces):
@@ -275,93 +316,3 @@ def report(paths, length_unit, r_min, log=print):
     log(f"outcome: {verdict}")
     summary["verdict"] = verdict
     return summary
-
-
-STAGES = 4  # columns of the configuration figure
-
-
-def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
-    """Figures for readers from the run files ``paths`` (by variant); returns the paths written (PNG and PDF).
-
-    ``capillary_curves``: Pc (kPa) against Sw for both variants, C r_min on
-    the right axis, the confining stresses sigma'_v and sigma'_h dashed,
-    the first percolating step starred.  ``gas_configurations``: one row
-    per variant, the same ``STAGES`` steps in the columns (same C, same
-    view: the part of the domain that holds grains), Pc in kPa and in
-    units of sigma'_v above each column; gas connected to its source orange,
-    cut-off gas purple, grains filled by their displacement since the start
-    (colour bar, micrometres), their start positions dashed, and a scale
-    bar in micrometres.  None when a variant has no completed step.
-    """
-    import matplotlib.colors
-
-    runs = {name: _snapshots(path) for name, path in paths.items()}
-    done = min(len(run["steps"]["curvature"]) for run in runs.values())
-    if not done:
-        return ()
-    to_kpa = gamma / length_unit / 1e3          # Pc (kPa) per unit of the solver's curvature
-    to_um = length_unit * 1e6                   # micrometres per solver length unit
-    written = []
-
-    fig, axes = plot.figure(1, width=4.8, height=3.8)
-    ax = axes[0]
-    for name, run in runs.items():
-        steps = run["steps"]
-        plot.capillary_curve(ax, steps["curvature"] * to_kpa, steps["water_saturation"], steps["percolated"],
-                             label=f"{name} grains")
-    for stress, name, style in ((sigma_v, "\\sigma'_v", "--"), (sigma_h, "\\sigma'_h", ":")):
-        ax.axhline(stress / 1e3, color="black", linewidth=0.8, linestyle=style,
-                   label=f"${name}$ = {stress / 1e3:.1f} kPa")
-    ax.set_ylabel("capillary pressure $P_c$ (kPa)")
-    ax.set_ylim(bottom=0)
-    right = ax.secondary_yaxis("right", functions=(lambda pc: pc * 1e3 * r_min / gamma,
-                                                   lambda c: c * gamma / (1e3 * r_min)))
-    right.set_ylabel("curvature $C\\,r_{min}$")
-    ax.set_title(f"gas injection, r$_{{min}}$ = {r_min * 1e6:g} $\\mu$m, $\\gamma$ = {gamma:g} N/m", fontsize=9)
-    plot.legend_with_percolation(ax, fontsize=7, loc="center left")
-    written += plot.save(fig, os.path.join(out, "capillary_curves.png"))
-
-    shown = sorted({int(round(k)) for k in np.linspace(0, done - 1, min(STAGES, done))})
-    start = runs["movable"]["packing"].centres
-    radii = runs["movable"]["packing"].radii
-    displacement = {name: [np.linalg.norm(run["steps"]["centres"][k] - start, axis=1) * to_um for k in shown]
-                    for name, run in runs.items()}
-    norm = matplotlib.colors.Normalize(0.0, max(1e-12, max(d.max() for d in displacement["movable"])))
-    grid = runs["movable"]["grid"]
-    tops = [(run["steps"]["centres"][k][:, 1] + radii).max() for run in runs.values() for k in shown]
-    view = (grid.origin[0], grid.upper[0], grid.origin[1], min(grid.upper[1], max(tops) + radii.min()))
-    aspect = (view[3] - view[2]) / (view[1] - view[0])
-    fig, axes = plot.figure_grid(len(VARIANTS), len(shown), width=2.3, height=2.3 * aspect)
-    for row, name in zip(axes, VARIANTS):
-        run = runs[name]
-        for column, (ax, index) in enumerate(zip(row, shown)):
-            phi = run["phi"][index]
-            gas = phi < 0
-            curvature = run["steps"]["curvature"][index]
-            plot.gas_configuration(ax, phi, grid, run["packing"], centres=start,
-                                   moved_centres=run["steps"]["centres"][index] if name == "movable" else None,
-                                   trapped=gas & ~gas_connected_to_inlet(gas, run["source"]),
-                                   displacement=displacement[name][column], norm=norm, view=view)
-            if name == VARIANTS[0]:
-                pc = curvature * to_kpa
-                ax.set_title(f"$C\\,r_{{min}}$ = {curvature * r_min / length_unit:.2f}\n$P_c$ = {pc:.0f} kPa "
-                             f"= {pc * 1e3 / sigma_v:.1f} $\\sigma'_v$", fontsize=8)
-            if column == 0:
-                ax.set_ylabel(f"{name} grains", fontsize=9)
-                width_um = (view[1] - view[0]) * to_um
-                bar = plot.round_length(0.3 * width_um)
-                plot.scale_bar(ax, bar / to_um, f"{bar:g} $\\mu$m")
-    height = fig.get_figheight()
-    fig.subplots_adjust(left=0.05, right=0.86, bottom=0.4 / height, top=1 - 0.5 / height, wspace=0.05, hspace=0.04)
-    plot.displacement_colorbar(fig, axes, norm, "grain displacement ($\\mu$m)")
-    plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
-    written += plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
-    return written
-
-
-def _snapshots(path):
-    """Steps, phi per step, the source, grid and initial packing of a run file."""
-    results = Results.read(path)
-    phi = [results.phi(k) for k in range(len(results.curvature))]
-    source = results.fields()["gas_source"] < 0
-    return {"steps": results.steps, "phi": phi, "source": source, "grid": results.grid, "packing": results.packing}

@@ -23,52 +23,40 @@ model"), for a 2D sample built by :mod:`yade_bridge.build`:
 The servo stays in O.engines (label 'triax', holding sigma_v) in the
 prepared sample; remove it for a fixed top wall.
 
-The sample is saved with ``O.save`` in ``cache_dir`` under a name that hashes
-every input of the protocol (the Preparation, the scene's mechanical
-parameters, yade's version), and loaded from there next time.  ``O.load``
-does not restore a simulation bit for bit (the run goes on differently
-from the state in memory), so a freshly prepared sample is saved and loaded
-back too: the run always continues from the saved state, and gives the same
-numbers whether the sample was prepared or loaded.  A cache file is not
-trusted: the inputs stored in it must equal the requested ones, a file that
-cannot be read is reported by name, and either way the sample is prepared
-again; the engines (and O.dt) are rebuilt from the scene after every load,
-never taken from the file.
+The sample is saved with ``O.save`` in ``cache_dir`` and loaded from there
+next time (:mod:`yade_bridge.sample_cache`: the file's name, and when a file
+is not used).  ``O.load`` does not restore a simulation bit for bit (the run
+goes on differently from the state in memory), so a freshly prepared sample
+is saved and loaded back too: the run always continues from the saved state,
+and gives the same numbers whether the sample was prepared or loaded.  The
+engines (and O.dt) are rebuilt from the scene after every load, never taken
+from the file.
 
-Stresses are compression-positive, in Pa: wall force / (wall length * depth),
-depth the layer thickness of :mod:`yade_bridge.build`.
+Stresses are those of :func:`yade_bridge.dem_state.wall_stresses` (Pa,
+compression positive).
 """
-from dataclasses import asdict, dataclass, field
-import gzip
-import hashlib
+from dataclasses import dataclass, field
 import json
 import math
 import os
 import tempfile
 import time
-import uuid
 
 import numpy as np
 
 from . import build as _build
-from .build import O, W, WALL_IDS, layer, utils, yade
+from .build import O, W, WALL_IDS, layer, utils
+from .dem_state import DEMBlowUp, check_blowup, current_packing, max_speed, unbalanced_force, wall_stresses
+from .sample_cache import cache_path, partial_path, read_sample, tag_sample
 from lsmpqs.packing import Packing
 from lsmpqs.scene import SceneError
 
-FORMAT = 2  # bump when the protocol changes, so old cache files are not reused
 STANDARD_GRAVITY = 9.81
 DT_FRACTION = 0.5  # O.dt = DT_FRACTION * PWaveTimeStep(), as build_layer sets it
 DENSE_FRACTION = 0.82  # area fraction of a compacted 2D disk packing, for sizing the box
-SAMPLE_TAG = "lsmpqs_sample"
 MAX_STRESS_STRAIN = 0.01  # sigma_v / young above this: contacts overlap too much for a sound DEM sample
 SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many steps to move its radius
-# scene fields that change the prepared sample (the rest only matter once gas flows)
-_MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
-               "cohesion_radius", "young", "poisson", "density", "gravity_vector")
-
-
-class DEMBlowUp(RuntimeError):
-    """The DEM state is not physical: NaN positions, grains out of the box, runaway speeds."""
+_RECORDED = ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")  # Sample fields kept in the file
 
 
 class PreparationError(RuntimeError):
@@ -158,36 +146,6 @@ class Sample:
     seconds: dict = field(default_factory=dict)
 
 
-def _inputs(scene, preparation):
-    """Everything that determines the prepared sample, as stored in the cache file (JSON types)."""
-    attrs = scene.to_attrs()
-    inputs = {"format": FORMAT, "yade": yade.config.version,
-              "preparation": asdict(preparation),
-              "scene": {name: attrs.get(name) for name in _MECHANICAL}}
-    return json.loads(json.dumps(inputs, sort_keys=True))
-
-
-def cache_key(scene, preparation):
-    """Hash of everything that determines the prepared sample."""
-    return hashlib.sha256(json.dumps(_inputs(scene, preparation), sort_keys=True).encode()).hexdigest()[:20]
-
-
-def _differences(stored, wanted, prefix=""):
-    """'name stored (asked wanted)' for every leaf of two nested dicts that differs."""
-    if not (isinstance(stored, dict) and isinstance(wanted, dict)):
-        return [] if stored == wanted else [f"{prefix} {stored!r} (asked {wanted!r})"]
-    out = []
-    for name in sorted(set(stored) | set(wanted)):
-        out += _differences(stored.get(name), wanted.get(name), f"{prefix}.{name}" if prefix else name)
-    return out
-
-
-def _unique(path):
-    """A name beside ``path`` no other process or call uses (O.save picks the format by the suffix)."""
-    stem = path[:-len(".yade.gz")] if path.endswith(".yade.gz") else path
-    return f"{stem}.{os.getpid()}-{uuid.uuid4().hex}.partial.yade.gz"
-
-
 def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
     """The prepared sample for ``scene``: loaded from ``cache_dir`` or made, saved and loaded back.
 
@@ -219,21 +177,15 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
         raise SceneError(f"prepare_sample needs a scene with mobility 'dem', got {scene.mobility!r}: prepare the "
                          "sample with the DEM scene, then run the fixed or kinematic scene on its packing")
     log = log or (lambda line: None)
-    path = None
-    if cache_dir is not None:
-        os.makedirs(cache_dir, exist_ok=True)
-        path = os.path.join(os.path.abspath(cache_dir), f"sample-{cache_key(scene, preparation)}.yade.gz")
-        if os.path.exists(path):
-            sample = _load(path, scene, preparation, log)
-            if sample is not None:
-                log(f"prepare: loaded {path}")
-                return sample
+    path = None if cache_dir is None else cache_path(cache_dir, scene, preparation)
+    if path is not None and os.path.exists(path):
+        sample = _load(path, scene, preparation, log)
+        if sample is not None:
+            log(f"prepare: loaded {path}")
+            return sample
     made = _make(scene, preparation, log)
-    record = {k: getattr(made, k) for k in ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")}
-    record["inputs"] = _inputs(scene, preparation)
-    record["preparation"] = asdict(preparation)
-    O.tags[SAMPLE_TAG] = json.dumps(record)
-    partial = _unique(path or os.path.join(tempfile.gettempdir(), "lsmpqs-sample.yade.gz"))
+    tag_sample({k: getattr(made, k) for k in _RECORDED}, scene, preparation)
+    partial = partial_path(path or os.path.join(tempfile.gettempdir(), "lsmpqs-sample.yade.gz"))
     try:
         O.save(partial)
         sample = _load(partial, scene, preparation, log)  # go on from the saved state, as a cached run does
@@ -251,28 +203,10 @@ def prepare_sample(scene, preparation=Preparation(), cache_dir=None, log=print):
 
 def _load(path, scene, preparation, log):
     """The sample in ``path`` loaded into O with engines and O.dt rebuilt, or None (why is logged)."""
-    try:
-        with gzip.open(path, "rb") as stream:  # reads the whole file: a truncated or damaged one fails here
-            while stream.read(1 << 20):
-                pass
-        O.load(path)
-        made = json.loads(O.tags[SAMPLE_TAG])
-        info = json.loads(O.tags[_build.TAG])
-        stored = made["inputs"]
-        grains = len(layer().grain_ids)
-    except Exception as error:  # noqa: BLE001 (whatever is wrong with the file, it is not used)
-        log(f"prepare: cache file {path} is damaged or not a prepared sample ({type(error).__name__}: {error}); "
-            "preparing the sample again")
+    records = read_sample(path, scene, preparation, log)
+    if records is None:
         return None
-    differs = _differences(stored, _inputs(scene, preparation))
-    if differs:
-        log(f"prepare: cache file {path} was made with other inputs ({'; '.join(differs)}); preparing the "
-            "sample again")
-        return None
-    if grains != preparation.n_grains:
-        log(f"prepare: cache file {path} holds {grains} grains, not {preparation.n_grains}; preparing the sample "
-            "again")
-        return None
+    made, info = records
     # the cached sample may have been made by a scene with other non-mechanical settings
     info["scene"] = scene.to_attrs()
     O.tags[_build.TAG] = json.dumps(info)
@@ -299,16 +233,28 @@ def _engines(scene, p):
 
 
 def _make(scene, p, log):
-    steps, seconds = {}, {}
+    """The sample made by the protocol's stages (module docstring) in a new simulation, not yet saved."""
     advice = _blowup_advice(scene, p)
+    steps, seconds = {}, {}
+    started = time.perf_counter()  # the settling time includes making the cloud
+    built, width = _cloud(scene, p, log)
+    steps["settle"], seconds["settle"] = _settle(built, width, p, advice, log, started)
+    steps["compact"], seconds["compact"] = _compact(scene, built, p, advice, log)
+    bonds = 0
+    if scene.cohesion:
+        bonds, steps["bond"], seconds["bond"] = _bond(built, p, advice, log)
+    s = wall_stresses()
+    return Sample(current_packing(), s["sigma_v"], s["sigma_h"], s["sigma_h"] / s["sigma_v"], built.depth,
+                  bonds, None, False, steps, seconds)
+
+
+def _cloud(scene, p, log):
+    """Stage 1: a loose cloud of grains, r_max clear of the walls, built as a layer; (Layer, box width)."""
+    from yade import pack
     r_max = 2 * p.r_min
     mean_area = math.pi * 7.0 / 3.0 * p.r_min ** 2  # pi E[r^2], r uniform in [r_min, 2 r_min]
     width = math.sqrt(p.n_grains * mean_area / (DENSE_FRACTION * p.aspect))
     height = p.n_grains * mean_area / (p.cloud_fraction * width)
-
-    # 1. loose cloud, r_max clear of the walls
-    started = time.perf_counter()
-    from yade import pack
     cloud = pack.SpherePack()
     placed = cloud.makeCloud((r_max, r_max, 0), (width - r_max, height - r_max, 0), rMean=1.5 * p.r_min,
                              rRelFuzz=1.0 / 3.0, num=p.n_grains, seed=p.seed)
@@ -318,59 +264,64 @@ def _make(scene, p, log):
     centres = np.array([c for c, r in cloud])[:, :2]
     radii = np.array([r for c, r in cloud])
     built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping,
-                                 dt_fraction=DT_FRACTION)
-    newton = _build.find_engine(W.NewtonIntegrator)
+                               dt_fraction=DT_FRACTION)
     log(f"prepare: {p.n_grains} grains, r in [{radii.min():.3g}, {radii.max():.3g}] m, box {width:.3g} x "
         f"{height:.3g} m, depth {built.depth:.3g} m, dt {O.dt:.3g} s")
+    return built, width
 
-    # 2. settle under scaled gravity
+
+def _settle(built, width, p, advice, log, started):
+    """Stage 2: settle under gravity x gravity_scale; (steps, seconds since ``started``)."""
     settle_gravity = p.gravity_scale * STANDARD_GRAVITY
-    newton.gravity = (0, -settle_gravity, 0)
+    _build.find_engine(W.NewtonIntegrator).gravity = (0, -settle_gravity, 0)
     log(f"prepare: settling under gravity x {p.gravity_scale:g} ({settle_gravity:.4g} m/s^2)")
     speed_limit = p.r_min / (SETTLE_STEPS_PER_RADIUS * O.dt)
 
     def settled():
-        return (_unbalanced() < p.settle_tolerance
-                and _max_speed(built.grain_ids) < speed_limit)
+        return (unbalanced_force() < p.settle_tolerance
+                and max_speed(built.grain_ids) < speed_limit)
 
-    steps["settle"] = _run_until(settled, p.max_steps, "settling", built, advice)
-    seconds["settle"] = time.perf_counter() - started
+    steps = _run_until(settled, p.max_steps, "settling", built, advice)
+    seconds = time.perf_counter() - started
     weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
-    log(f"prepare: settled in {steps['settle']} steps ({seconds['settle']:.1f} s), unbalanced force "
-        f"{_unbalanced():.2g}; weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of "
-        f"sigma_v)")
+    log(f"prepare: settled in {steps} steps ({seconds:.1f} s), unbalanced force {unbalanced_force():.2g}; "
+        f"weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of sigma_v)")
+    return steps, seconds
 
-    # 3. oedometric compaction under the scene's gravity
+
+def _compact(scene, built, p, advice, log):
+    """Stage 3: oedometric compaction under the scene's gravity, the top wall on the grains; (steps, seconds)."""
     started = time.perf_counter()
-    newton.gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
+    _build.find_engine(W.NewtonIntegrator).gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
     top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in built.grain_ids)
     O.bodies[WALL_IDS["ymax"]].state.pos = (O.bodies[WALL_IDS["ymax"]].state.pos[0], top,
                                             O.bodies[WALL_IDS["ymax"]].state.pos[2])
     O.engines = O.engines[:-1] + [_servo(p)] + O.engines[-1:]
-
-    def compacted():
-        s = wall_stresses()
-        return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
-                and _unbalanced() < p.equilibrium_tolerance)
-
-    steps["compact"] = _run_until(compacted, p.max_steps, "compaction", built, advice)
-    seconds["compact"] = time.perf_counter() - started
+    steps = _run_until(lambda: _compacted(p), p.max_steps, "compaction", built, advice)
+    seconds = time.perf_counter() - started
     s = wall_stresses()
-    log(f"prepare: compacted in {steps['compact']} steps ({seconds['compact']:.1f} s): sigma_v "
-        f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa, K0 {s['sigma_h'] / s['sigma_v']:.3f}")
+    log(f"prepare: compacted in {steps} steps ({seconds:.1f} s): sigma_v {s['sigma_v']:.5g} Pa, sigma_h "
+        f"{s['sigma_h']:.5g} Pa, K0 {s['sigma_h'] / s['sigma_v']:.3f}")
+    return steps, seconds
 
-    # 4. bonds
-    bonds = 0
-    if scene.cohesion:
-        started = time.perf_counter()
-        bonds = _build.bond_contacts()
-        steps["bond"] = 2 + _run_until(compacted, p.max_steps, "equilibrium after bonding", built, advice)
-        seconds["bond"] = time.perf_counter() - started
-        s = wall_stresses()
-        log(f"prepare: {bonds} bonds; back to equilibrium in {steps['bond']} steps: sigma_v "
-            f"{s['sigma_v']:.5g} Pa, sigma_h {s['sigma_h']:.5g} Pa")
-    return Sample(current_packing(), s["sigma_v"], s["sigma_h"], s["sigma_h"] / s["sigma_v"], built.depth,
-                  bonds, None, False, steps, seconds)
+
+def _bond(built, p, advice, log):
+    """Stage 4: every grain-grain contact bonded, then back to equilibrium; (bonds, steps, seconds)."""
+    started = time.perf_counter()
+    bonds = _build.bond_contacts()
+    steps = 2 + _run_until(lambda: _compacted(p), p.max_steps, "equilibrium after bonding", built, advice)
+    seconds = time.perf_counter() - started
+    s = wall_stresses()
+    log(f"prepare: {bonds} bonds; back to equilibrium in {steps} steps: sigma_v {s['sigma_v']:.5g} Pa, sigma_h "
+        f"{s['sigma_h']:.5g} Pa")
+    return bonds, steps, seconds
+
+
+def _compacted(p):
+    """Compacted: sigma_v within ``stress_tolerance`` of its target and the unbalanced force below tolerance."""
+    s = wall_stresses()
+    return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
+            and unbalanced_force() < p.equilibrium_tolerance)
 
 
 def _blowup_advice(scene, p):
@@ -400,83 +351,5 @@ def _run_until(done, max_steps, stage, built, advice="", chunk=1000):
             raise PreparationError(f"sample preparation blew up during {stage} ({error}); {advice}") from None
         if done():
             return taken
-    raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {_unbalanced():.3g}, "
+    raise PreparationError(f"{stage} did not finish in {max_steps} steps (unbalanced force {unbalanced_force():.3g}, "
                            f"stresses {wall_stresses()})")
-
-
-def _unbalanced():
-    u = utils.unbalancedForce()
-    return u if u == u else math.inf  # NaN before the first contact
-
-
-def _max_speed(ids):
-    return max(O.bodies[i].state.vel.norm() for i in ids)
-
-
-def positions(grain_ids=None):
-    """Grain centres as an (N, 2) array (m), in packing order."""
-    ids = layer().grain_ids if grain_ids is None else grain_ids
-    return np.array([O.bodies[i].state.pos for i in ids])[:, :2]
-
-
-def box():
-    """The box on the wall faces, ((x0, y0), (x1, y1)) (m)."""
-    x0 = O.bodies[WALL_IDS["xmin"]].state.pos[0]
-    x1 = O.bodies[WALL_IDS["xmax"]].state.pos[0]
-    y0 = O.bodies[WALL_IDS["ymin"]].state.pos[1]
-    y1 = O.bodies[WALL_IDS["ymax"]].state.pos[1]
-    return np.array([[x0, y0], [x1, y1]])
-
-
-def current_packing():
-    """The grains as an lsmpqs Packing: centres, radii, box on the walls."""
-    ids = layer().grain_ids
-    return Packing(positions(ids), [O.bodies[i].shape.radius for i in ids], box())
-
-
-def wall_stresses(depth=None):
-    """Compression-positive wall stresses (Pa) from the forces of the last step.
-
-    Keys 'xmin', 'xmax', 'ymin', 'ymax', and 'sigma_v' (mean of ymin, ymax),
-    'sigma_h' (mean of xmin, xmax).  Stress = normal force / (length * depth).
-    Meaningless right after O.load (forces are not saved): step first.
-    """
-    depth = layer().depth if depth is None else depth
-    (x0, y0), (x1, y1) = box()
-    out = {}
-    for name, axis, length in (("xmin", 0, y1 - y0), ("xmax", 0, y1 - y0), ("ymin", 1, x1 - x0),
-                               ("ymax", 1, x1 - x0)):
-        out[name] = abs(O.forces.f(WALL_IDS[name])[axis]) / (length * depth)
-    out["sigma_v"] = (out["ymin"] + out["ymax"]) / 2
-    out["sigma_h"] = (out["xmin"] + out["xmax"]) / 2
-    return out
-
-
-def check_blowup(built=None, max_step_fraction=0.1):
-    """Raise DEMBlowUp if a grain has a NaN position, left the box, or runs away.
-
-    Runaway: a grain moving more than ``max_step_fraction`` of the smallest
-    radius in one time step.  Returns None when the state is sound.
-    """
-    built = built or layer()
-    ids = built.grain_ids
-    pos = np.array([O.bodies[i].state.pos for i in ids])
-    vel = np.array([O.bodies[i].state.vel for i in ids])
-    bad = ~np.isfinite(pos).all(axis=1) | ~np.isfinite(vel).all(axis=1)
-    if bad.any():
-        k = int(np.argmax(bad))
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) has position "
-                        f"{pos[k].tolist()}, velocity {vel[k].tolist()}")
-    lo, hi = box()
-    outside = ((pos[:, :2] < lo) | (pos[:, :2] > hi)).any(axis=1)
-    if outside.any():
-        k = int(np.argmax(outside))
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) at {pos[k, :2].tolist()} "
-                        f"is outside the walls {lo.tolist()} to {hi.tolist()}")
-    r_min = min(O.bodies[i].shape.radius for i in ids)
-    speed = np.linalg.norm(vel, axis=1)
-    k = int(np.argmax(speed))
-    if speed[k] * O.dt > max_step_fraction * r_min:
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) moves {speed[k]:.3g} m/s, "
-                        f"{speed[k] * O.dt / r_min:.3g} of the smallest radius per time step "
-                        f"(limit {max_step_fraction})")

@@ -15,7 +15,9 @@ import numpy as np
 from lsmpqs.packing import Packing
 from lsmpqs.scene import Scene
 from yade_bridge import build as B
+from yade_bridge import dem_state as D
 from yade_bridge import prepare as P
+from yade_bridge import sample_cache as C
 
 W, O = B.W, B.O
 MATERIAL = dict(gamma=0.05, young=1e8, density=2650.0)
@@ -150,9 +152,9 @@ def check_prepare(workdir, cohesion=False):
         O.run(1, True)
     out["triax_top"] = -triax.stress(B.WALL_IDS["ymax"])[1]
     out["triax_left"] = -triax.stress(B.WALL_IDS["xmin"])[0]
-    out["ours"] = P.wall_stresses()
+    out["ours"] = D.wall_stresses()
     continued = O.iter - start
-    fresh_after = P.positions()
+    fresh_after = D.positions()
     started = time.perf_counter()
     again = P.prepare_sample(scene, SMOKE, cache_dir=workdir)
     out["reload_seconds"] = time.perf_counter() - started
@@ -161,9 +163,9 @@ def check_prepare(workdir, cohesion=False):
     out["reload_stresses"] = [again.sigma_v, again.sigma_h]
     out["reload_names"] = B.engine_names()
     O.run(continued, True)
-    out["after_reload_step"] = P.wall_stresses()
-    out["continued_alike"] = bool(np.array_equal(P.positions(), fresh_after))
-    out["continued_moved"] = float(np.abs(P.positions() - centres).max())
+    out["after_reload_step"] = D.wall_stresses()
+    out["continued_alike"] = bool(np.array_equal(D.positions(), fresh_after))
+    out["continued_moved"] = float(np.abs(D.positions() - centres).max())
     return out
 
 
@@ -186,7 +188,7 @@ def _prepare_logged(scene, preparation, folder):
 def check_cache_other_seed(workdir, source):
     """The seed-1 sample copied under the name of seed 2, then seed 2 asked for."""
     scene, seed2 = smoke_scene(), dataclasses.replace(SMOKE, seed=2)
-    path = os.path.join(workdir, f"sample-{P.cache_key(scene, seed2)}.yade.gz")
+    path = os.path.join(workdir, f"sample-{C.cache_key(scene, seed2)}.yade.gz")
     shutil.copyfile(_cached_file(source), path)
     sample, lines = _prepare_logged(scene, seed2, workdir)
     seed1, _ = _prepare_logged(scene, SMOKE, source)
@@ -194,7 +196,7 @@ def check_cache_other_seed(workdir, source):
     return {"lines": lines, "from_cache": sample.from_cache, "path": path,
             "same_as_seed1": bool(np.array_equal(sample.packing.centres, seed1.packing.centres)),
             "seed1_from_cache": seed1.from_cache, "again_from_cache": again.from_cache,
-            "stored_seed": json.loads(O.tags[P.SAMPLE_TAG])["inputs"]["preparation"]["seed"]}
+            "stored_seed": json.loads(O.tags[C.SAMPLE_TAG])["inputs"]["preparation"]["seed"]}
 
 
 def check_cache_truncated(workdir, source):
@@ -228,7 +230,7 @@ def check_cache_pyrunner(workdir, source):
     O.load(path)
     O.run(10, True)
     out["ran_as_loaded"] = os.path.exists(marker)  # the control: the file's engines do run the command
-    out["temporary_names"] = [P._unique(path) for _ in range(2)]
+    out["temporary_names"] = [C.partial_path(path) for _ in range(2)]
     return out
 
 
@@ -236,8 +238,8 @@ def check_blowup(workdir):
     built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
     messages = {"sound": None}
     try:
-        P.check_blowup()
-    except P.DEMBlowUp as e:
+        D.check_blowup()
+    except D.DEMBlowUp as e:
         messages["sound"] = str(e)
     grain = O.bodies[built.grain_ids[3]]
     for name, action in (("nan", lambda: setattr(grain.state, "pos", (math.nan, 0, 0))),
@@ -246,9 +248,9 @@ def check_blowup(workdir):
         saved_pos, saved_vel = grain.state.pos, grain.state.vel
         action()
         try:
-            P.check_blowup()
+            D.check_blowup()
             messages[name] = None
-        except P.DEMBlowUp as e:
+        except D.DEMBlowUp as e:
             messages[name] = str(e)
         grain.state.pos, grain.state.vel = saved_pos, saved_vel
     return messages
