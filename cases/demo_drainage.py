@@ -17,7 +17,6 @@ from lsmpqs import curvature_schedule, plot
 from lsmpqs.outputs import add_units_arguments, write_case_outputs
 from lsmpqs.packing import write_text
 from lsmpqs.generators import cross_section, random_packing
-from lsmpqs.results import Results
 from lsmpqs.run import drain
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -37,10 +36,9 @@ write_text(os.path.join(args.out, "packing.txt"), packing)
 # Drainage from C = 1 to 8 per unit length, in steps of 0.5
 run_path = os.path.join(args.out, "drainage.h5")
 schedule = curvature_schedule(1.0, 8.0, 0.5, +1)
-drain(packing, schedule, args.voxels_per_radius, out=run_path)
+results = drain(packing, schedule, args.voxels_per_radius, out=run_path)
 
 # Figure: C-Sw curve, gas at the first step, half-way and at percolation
-results = Results.read(run_path)
 curvature, saturation, percolated = results.curvature, results.water_saturation, results.percolated
 first = int(np.argmax(percolated)) if percolated.any() else len(curvature) - 1
 shown = [0, first // 2, first]
@@ -56,5 +54,5 @@ plot.save(fig, figure_path)
 entry = curvature[first] if percolated.any() else None
 print(f"gas percolated at C = {entry}" if entry else "gas did not percolate within the schedule")
 print(f"run file: {run_path}\nfigure:   {figure_path}")
-for path in write_case_outputs({"fixed": run_path}, args.out, args.radius_m, args.gamma):
+for path in write_case_outputs({"fixed": results}, args.out, args.radius_m, args.gamma):
     print(f"written:  {path}")

@@ -13,7 +13,6 @@ import os
 
 import numpy as np
 
-from .results import Results
 
 PC_SW_COLUMNS = ("variant", "C (1/m)", "Pc (Pa)", "Sw", "percolated", "converged")
 UNIT_RADIUS_M = 1e-6   # default physical size of a case's unit length: the report's r_min (section 4)
@@ -55,7 +54,7 @@ def write_pc_sw(path, runs, length_unit_m, gamma):
     path : str
         The file to write (replaced if it exists).
     runs : dict
-        Variant name -> run file path, in the order the rows are written.
+        Variant name -> ``Results``, in the order the rows are written.
     length_unit_m : float
         The solver's length unit in metres (its curvatures are in 1/length unit).
     gamma : float
@@ -68,8 +67,8 @@ def write_pc_sw(path, runs, length_unit_m, gamma):
     """
     _check_units(length_unit_m, gamma)
     rows = []
-    for variant, run_path in runs.items():
-        rows += pc_sw_rows(variant, Results.read(run_path).steps, length_unit_m, gamma)
+    for variant, results in runs.items():
+        rows += pc_sw_rows(variant, results.steps, length_unit_m, gamma)
     with open(path, "w", newline="") as table:
         writer = csv.writer(table)
         writer.writerow(PC_SW_COLUMNS)
@@ -80,7 +79,7 @@ def write_pc_sw(path, runs, length_unit_m, gamma):
 def write_case_outputs(runs, out, length_unit_m, gamma, log=print):
     """``out/pc_sw.csv`` and, when VTK is installed, ``out/paraview/<variant>/`` for every run.
 
-    ``runs`` maps variant names to run file paths.  The ParaView time value
+    ``runs`` maps variant names to their ``Results``.  The ParaView time value
     is Pc in Pa; lengths in the files stay in the solver's unit
     (``length_unit_m`` metres).  Returns the paths written.
     """
@@ -91,8 +90,8 @@ def write_case_outputs(runs, out, length_unit_m, gamma, log=print):
     except ImportError as error:
         log(f"ParaView files not written: they need VTK (python3-vtk9, or pip install vtk): {error}")
         return written
-    for variant, run_path in runs.items():
-        exported = export(run_path, os.path.join(out, "paraview", variant), time_scale=gamma / length_unit_m)
+    for variant, results in runs.items():
+        exported = export(results.path, os.path.join(out, "paraview", variant), time_scale=gamma / length_unit_m)
         written += [exported["gas"], exported["grains"]]
     return written
 

@@ -18,22 +18,19 @@ ROUNDING = 1e-5                    # the CSV keeps six significant digits
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("outputs")
-    paths = {}
-    for name, schedule in (("first", [2.0, 3.0]), ("second", [2.5])):
-        paths[name] = str(folder / f"{name}.h5")
-        drain(PACKING, np.array(schedule), 6, out=paths[name], progress=False)
-    return folder, paths
+    return folder, {name: drain(PACKING, np.array(schedule), 6, str(folder / f"{name}.h5"), progress=False)
+                    for name, schedule in (("first", [2.0, 3.0]), ("second", [2.5]))}
 
 
 def test_pc_sw_rows_are_the_run_files_steps_in_si(runs, tmp_path):
-    folder, paths = runs
-    with open(write_pc_sw(tmp_path / "pc_sw.csv", paths, LENGTH_UNIT, GAMMA), newline="") as table:
+    folder, results = runs
+    with open(write_pc_sw(tmp_path / "pc_sw.csv", results, LENGTH_UNIT, GAMMA), newline="") as table:
         rows = list(csv.reader(table))
     assert tuple(rows[0]) == PC_SW_COLUMNS
     expected = []
-    for name, path in paths.items():
-        with RunFile.open(path, "r") as run:
-            steps = run.steps()
+    for name, run in results.items():
+        with RunFile.open(run.path, "r") as run_file:
+            steps = run_file.steps()
         expected += [(name, c, sw, p) for c, sw, p in zip(steps["curvature"], steps["water_saturation"],
                                                           steps["percolated"])]
     assert len(rows) - 1 == len(expected) == 3
@@ -47,10 +44,10 @@ def test_pc_sw_rows_are_the_run_files_steps_in_si(runs, tmp_path):
 
 def test_the_paraview_time_value_is_pc_in_pascals(runs, tmp_path):
     pytest.importorskip("vtkmodules")
-    _, paths = runs
-    written = write_case_outputs(paths, str(tmp_path), LENGTH_UNIT, GAMMA, log=print)
+    _, results = runs
+    written = write_case_outputs(results, str(tmp_path), LENGTH_UNIT, GAMMA, log=print)
     assert str(tmp_path / "pc_sw.csv") in written
-    with RunFile.open(paths["first"], "r") as run:
+    with RunFile.open(results["first"].path, "r") as run:
         pc = GAMMA * run.steps()["curvature"] / LENGTH_UNIT
     for collection in ("gas.pvd", "grains.pvd"):
         path = tmp_path / "paraview" / "first" / collection
@@ -61,7 +58,7 @@ def test_the_paraview_time_value_is_pc_in_pascals(runs, tmp_path):
 
 @pytest.mark.parametrize("unit, gamma", [(0.0, GAMMA), (LENGTH_UNIT, -1.0), (np.nan, GAMMA), (LENGTH_UNIT, np.inf)])
 def test_units_that_cannot_be_are_refused_before_anything_is_written(runs, tmp_path, unit, gamma):
-    _, paths = runs
+    _, results = runs
     with pytest.raises(ValueError, match="must be finite and positive"):
-        write_case_outputs(paths, str(tmp_path), unit, gamma)
+        write_case_outputs(results, str(tmp_path), unit, gamma)
     assert list(tmp_path.iterdir()) == []

@@ -5,15 +5,14 @@ import numpy as np
 
 from lsmpqs import plot
 from lsmpqs.connectivity import gas_connected_to_inlet
-from lsmpqs.results import Results
 
 from .experiment import VARIANTS
 
 STAGES = 4  # columns of the configuration figure
 
 
-def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
-    """Figures for readers from the run files ``paths`` (by variant); returns the paths written (PNG and PDF).
+def figures(results, out, length_unit, r_min, gamma, sigma_v, sigma_h):
+    """Figures for readers from both variants' ``Results`` (by name); returns the paths written (PNG and PDF).
 
     ``capillary_curves``: Pc (kPa) against Sw for both variants, C r_min on
     the right axis, the confining stresses sigma'_v and sigma'_h dashed,
@@ -26,7 +25,7 @@ def figures(paths, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     bar in micrometres.  No figure (an empty tuple) when a variant has no
     completed step.
     """
-    runs = {name: _snapshots(path) for name, path in paths.items()}
+    runs = {name: _snapshots(run) for name, run in results.items()}
     done = min(len(run["steps"]["curvature"]) for run in runs.values())
     if not done:
         return ()
@@ -98,9 +97,8 @@ def _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v):
     return plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
 
 
-def _snapshots(path):
-    """Steps, phi per step, the source, grid and initial packing of a run file."""
-    results = Results.read(path)
+def _snapshots(results):
+    """Steps, phi per step, the source, grid and initial packing of a run's ``Results``."""
     phi = [results.phi(k) for k in range(len(results.curvature))]
     source = results.fields()["gas_source"] < 0
     return {"steps": results.steps, "phi": phi, "source": source, "grid": results.grid, "packing": results.packing}

@@ -14,7 +14,6 @@ import json
 import os
 import sys
 import time
-import uuid
 
 import numpy as np
 
@@ -29,6 +28,7 @@ from lsmpqs.progress import Heartbeat, wanted
 from .build import O
 from .coupling import DemGrains
 from .dem_state import DEMBlowUp
+from .sample_cache import partial_path
 
 VARIANTS = ("fixed", "movable")
 FAILURE = "failure"                 # run-file attribute: why the variant stopped without a physical result
@@ -57,7 +57,7 @@ class Variant:
 
 def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit, out, coupling,
             settings=None, outlet="y+", resume=False, until_percolation=True, log=print, progress=None):
-    """Run fixed and movable grains through ``schedule``; returns the run-file paths by variant.
+    """Run fixed and movable grains through ``schedule``; returns the ``Results`` of each variant's run file.
 
     Parameters
     ----------
@@ -133,7 +133,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             break
     for variant in variants.values():
         variant.run_file.close()
-    return {name: variant.path for name, variant in variants.items()}
+    return {name: Results.read(variant.path) for name, variant in variants.items()}
 
 
 def _movable_step(movable, curvature, out, log):
@@ -209,7 +209,7 @@ def _checkpoint(state, completed, model, forces):
     while saving leaves the previous state whole.
     """
     O.tags[COMPLETED_TAG] = str(completed)
-    partial = f"{state[:-len('.yade.gz')]}.{os.getpid()}-{uuid.uuid4().hex}.partial.yade.gz"
+    partial = partial_path(state)
     try:
         O.save(partial)
         os.replace(partial, state)
@@ -258,10 +258,10 @@ FURTHER = 2.0        # r_min: gas that reaches this much further than where it s
 DISPLACED = 0.5      # r_min: a grain moved this far has been pushed aside, not jostled
 
 
-def report(paths, length_unit, r_min, log=print):
+def report(results, length_unit, r_min, log=print):
     """Print the effects, the time split and the outcome of both variants; returns the outcome as a dict.
 
-    Read from the run files ``paths`` (by variant).  Lengths are printed in
+    Read from the ``Results`` of both variants (by name).  Lengths are printed in
     ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
     variant stopped on a DEM failure (its run file's ``failure`` attribute
     says why; the steps before it are kept, but they are not a result);
@@ -272,11 +272,10 @@ def report(paths, length_unit, r_min, log=print):
     """
     scale = length_unit / r_min
     summary, failures = {}, {}
-    results = {name: Results.read(path) for name, path in paths.items()}
     for name, result in results.items():
         if FAILURE in result.attributes:
             failures[name] = str(result.attributes[FAILURE])
-    for name, path in paths.items():
+    for name in results:
         steps, effects = results[name].steps, json.loads(results[name].attributes["effects"])
         start = results[name].packing.centres
         log(f"{name:>7}: effects {', '.join(effects)}")
@@ -284,7 +283,7 @@ def report(paths, length_unit, r_min, log=print):
             if failures:
                 log(f"{name:>7}: no completed step")
                 continue
-            raise RuntimeError(f"{path} has no completed step")
+            raise RuntimeError(f"{results[name].path} has no completed step")
         pattern, t = _final_pattern(results[name]), timing(results[name])
         displaced = float(np.linalg.norm(steps["centres"][-1] - start, axis=1).max()) * scale
         summary[name] = {"reach": pattern.reach * scale, "branches": pattern.branches,
