@@ -26,7 +26,6 @@ metres.  A 2D force per unit depth is scale-free in this convention
 straight from lsmpqs with Pc = gamma C, C in 1/length_unit.
 """
 from dataclasses import dataclass
-import math
 
 import numpy as np
 
