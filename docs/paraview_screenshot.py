@@ -44,18 +44,16 @@ def demo_run(path):
     """Drain the smoke-sized 2D section with movable grains into run file ``path``."""
     sys.path.insert(0, os.path.join(REPO, "cases"))
     import _compare
-    from lsmpqs.grains import KinematicGrains
-    from lsmpqs.kinematic import KinematicRule
     from lsmpqs.generators import cross_section, random_close_packing, remove_near
     from lsmpqs import curvature_schedule
     from lsmpqs.run import drain
+    from lsmpqs.scene import Scene
 
     side = 10.0
     spheres = random_close_packing(side, 3, solid_fraction=0.62, seed=7)
     section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=0.4)
     packing, _ = remove_near(section, [0.0, side / 2.0], 3)
-    drain(packing, curvature_schedule(2.48, 6.08, 0.4, +1), 8.0, out=path, progress=True,
-          grains=KinematicGrains(rule=KinematicRule(0.1)))
+    drain(packing, curvature_schedule(2.48, 6.08, 0.4, +1), 8.0, path, Scene("kinematic", 2, k0=0.1))
 
 
 def _read(reader_class, path):

@@ -24,11 +24,10 @@ import numpy as np
 from .io import RunFile, RunFileError
 from .memory import check_schedule_length
 from .packing import Packing, PackingError, read_text
-from .grains import FixedGrains, KinematicGrains
-from .kinematic import KinematicRule
 from .vacated import VACATED_SPACE
 from .schedule import parse_schedule
 from .run import drain, grain_model, imbibe, resume
+from .scene import Scene
 from .settings import SolverSettings
 
 
@@ -126,23 +125,23 @@ def _drain(args):
     _check_options(args)
     progress, heartbeat = _progress(args)
     schedule = _schedule(args.curvature, +1)
-    grains = _grain_model(args)
-    settings = SolverSettings(trapping=not args.no_trapping, scheme=args.scheme,
-                              speed_tolerance=args.speed_tolerance)
+    _check_grain_options(args)
+    numerics = {"scheme": args.scheme, "speed_tolerance": args.speed_tolerance}
     if _same_file(args.packing, args.out):
         raise ValueError(f"--out {args.out} is the packing file; give another --out")
     centres, radii = read_text(args.packing, dim=args.dim)
     if args.box.shape[1] != centres.shape[1]:
         raise PackingError(f"the packing is {centres.shape[1]}D but --box gives {args.box.shape[1]}D corners")
     packing = Packing(centres, radii, args.box)
+    scene = _scene(args, packing.dim)
     if os.path.exists(args.out):
         if args.resume:
-            _check_resumable(args, packing, schedule, settings, grains)
+            _check_resumable(args, packing, schedule, scene.solver_settings(**numerics), scene.grain_model())
             return resume(args.out, progress, heartbeat)
         _refuse_existing(args.out, args.overwrite, "--resume to continue it, ")
-    return drain(packing, schedule, args.voxels_per_radius, out=args.out, inlet=args.inlet, outlet=args.outlet,
-                 settings=settings, progress=progress, heartbeat=heartbeat,
-                 field_stride=args.field_stride, grains=grains, max_memory=args.max_memory)
+    return drain(packing, schedule, args.voxels_per_radius, args.out, scene, numerics, inlet=args.inlet,
+                 outlet=args.outlet, progress=progress, heartbeat=heartbeat, field_stride=args.field_stride,
+                 max_memory=args.max_memory)
 
 
 def _check_options(args):
@@ -196,18 +195,21 @@ def _refuse_existing(out, overwrite, alternative=""):
         raise RunFileError(f"{out} exists; give --overwrite to replace it, {alternative}or another --out")
 
 
-def _grain_model(args):
+def _check_grain_options(args):
     if args.grains == "fixed":
         for option, value, default in (("--k0", args.k0, None), ("--rigid-fraction", args.rigid_fraction, None),
                                        ("--vacated-space", args.vacated_space, "touching")):
             if value != default:
                 raise ValueError(f"{option} only applies with --grains kinematic")
-        return FixedGrains(gamma=args.gamma)
-    if args.k0 is None:
+    elif args.k0 is None:
         raise ValueError("--grains kinematic needs --k0 LENGTH (the largest grain step, in the packing's unit)")
+
+
+def _scene(args, dim):
+    """The Scene the options describe: both force terms are stored, in units of --gamma."""
     rigid_fraction = 0.8 if args.rigid_fraction is None else args.rigid_fraction
-    return KinematicGrains(gamma=args.gamma, rule=KinematicRule(args.k0, rigid_fraction,
-                                                                 vacated_space=args.vacated_space))
+    return Scene(args.grains, dim, surface_tension=True, trapping=not args.no_trapping, gamma=args.gamma,
+                 k0=args.k0, rigid_fraction=rigid_fraction, vacated_space=args.vacated_space)
 
 
 SETTING_OPTIONS = {"trapping": "--no-trapping", "scheme": "--scheme", "speed_tolerance": "--speed-tolerance"}
@@ -217,7 +219,6 @@ def _check_resumable(args, packing, schedule, settings, grains):
     """--resume continues only the run these arguments describe: every difference is named."""
     with RunFile.open(args.out, "r") as run_file:
         attrs = run_file.attrs
-        grain_model(run_file)  # a model lsmpqs can continue
         saved = run_file.packing()
         differences = []
         if saved.dim != packing.dim:
@@ -244,10 +245,7 @@ def _check_resumable(args, packing, schedule, settings, grains):
             if run_settings[key] != now[key]:
                 differences.append(f"{SETTING_OPTIONS.get(key, key)}: run {key} = {run_settings[key]!r}, "
                                    f"now {now[key]!r}")
-        try:
-            run_grains = json.loads(attrs["grains"])
-        except ValueError as error:
-            raise RunFileError(f"{args.out}: the attribute 'grains' is not valid JSON ({error})") from None
+        run_grains = json.loads(grain_model(run_file).to_json())  # refuses a model lsmpqs cannot continue
         new_grains = json.loads(grains.to_json())
         for key in sorted(set(run_grains) | set(new_grains)):
             if run_grains.get(key) != new_grains.get(key):

@@ -29,17 +29,22 @@ class FixedGrains:
         default 1 the forces are in units of gamma times the packing's length.
     contact_angle : float
         Through water, in degrees.
+    gas_pressure, surface_tension : bool
+        Which terms of the fluid force are computed (``grain_forces``).
     """
 
     gamma: float = 1.0
     contact_angle: float = 0.0
+    gas_pressure: bool = True
+    surface_tension: bool = True
     name = "fixed"
     max_rounds = 0                # fixed grains are never asked to move
     vacated_space = "touching"
 
     def forces(self, solver, curvature):
         return grain_forces(solver.phi, solver.grid, solver.packing, pc=self.gamma * curvature, gamma=self.gamma,
-                            contact_angle=self.contact_angle)
+                            contact_angle=self.contact_angle, gas_pressure=self.gas_pressure,
+                            surface_tension=self.surface_tension)
 
     def propose(self, packing, forces, round_index):
         return None
@@ -49,7 +54,11 @@ class FixedGrains:
         return int(np.any(centres != start, axis=1).sum()), {}
 
     def to_json(self):
-        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle_degrees": self.contact_angle})
+        return json.dumps(self._spec())
+
+    def _spec(self):
+        return {"name": self.name, "gamma": self.gamma, "contact_angle_degrees": self.contact_angle,
+                "gas_pressure": self.gas_pressure, "surface_tension": self.surface_tension}
 
 
 @dataclass(frozen=True)
@@ -77,10 +86,9 @@ class KinematicGrains(FixedGrains):
         centres, moved = self.rule.move(packing, forces.gas_fraction, forces.gas_direction)
         return centres if moved.any() else None
 
-    def to_json(self):
-        return json.dumps({"name": self.name, "gamma": self.gamma, "contact_angle_degrees": self.contact_angle,
-                           "k0": self.rule.k0, "rigid_fraction": self.rule.rigid_fraction,
-                           "pinned": list(self.rule.pinned), "vacated_space": self.rule.vacated_space})
+    def _spec(self):
+        return super()._spec() | {"k0": self.rule.k0, "rigid_fraction": self.rule.rigid_fraction,
+                                  "pinned": list(self.rule.pinned), "vacated_space": self.rule.vacated_space}
 
 
 def from_json(text):

@@ -3,7 +3,8 @@
 Layout::
 
     /                attrs: format, version, process, inlet, outlet, voxels_per_radius,
-                     settings (JSON), grains (JSON), spacing, origin, shape, schedule,
+                     settings (JSON), grains (JSON), scene (JSON, ``lsmpqs.scene``; files
+                     written before it was stored have none), spacing, origin, shape, schedule,
                      field_stride, io_seconds (time spent writing steps), and
                      committed_steps, written last: the number of completed steps
     /packing/        centres, radii, box
@@ -68,8 +69,8 @@ class RunFile:
         return self._h5.filename
 
     @classmethod
-    def create(cls, path, solver, process, schedule, grains, field_stride=1):
-        """A new run file for ``solver`` and a grain model (``lsmpqs.grains``); overwrites ``path``."""
+    def create(cls, path, solver, process, schedule, grains, field_stride=1, scene=None):
+        """A new run file for ``solver``, a grain model (``lsmpqs.grains``) and the ``Scene``; overwrites ``path``."""
         h5 = h5py.File(path, "w")
         grid = solver.grid
         h5.attrs.update({
@@ -80,6 +81,8 @@ class RunFile:
             "spacing": grid.spacing, "origin": np.array(grid.origin), "shape": np.array(grid.shape),
             "schedule": np.asarray(schedule, dtype=float), "field_stride": int(field_stride),
         })
+        if scene is not None:
+            h5.attrs["scene"] = scene.to_json()
         packing = h5.create_group("packing")
         for name in ("centres", "radii", "box"):
             _write(packing, name, getattr(solver.packing, name))

@@ -20,6 +20,7 @@ from .grid import Grid
 from .io import RunFile
 from .packing import Packing
 from .reservoirs import source_nodes
+from .scene import Scene
 from .settings import SolverSettings
 
 
@@ -93,6 +94,12 @@ class Results:
     def settings(self):
         """The run's ``SolverSettings``."""
         return SolverSettings.from_dict(json.loads(self.attributes["settings"]))
+
+    @property
+    def scene(self):
+        """The ``Scene`` the run simulated, or None for a run file written before scenes were stored."""
+        text = self.attributes.get("scene")
+        return None if text is None else Scene.from_json(text)
 
     @property
     def outlet(self):

@@ -1,4 +1,5 @@
 """Drainage and imbibition over a curvature schedule, with progress and run files."""
+from dataclasses import fields, replace
 import os
 import sys
 import time
@@ -12,6 +13,7 @@ from .pqs import PQSSolver
 from .progress import Heartbeat, wanted
 from .resolution import check_schedule
 from .results import Results
+from .scene import Scene, SceneError
 from .step import curvature_step
 
 
@@ -62,26 +64,47 @@ def run_schedule(solver, schedule, run_file=None, progress=True, first_index=0, 
     return records
 
 
-def drain(packing, schedule, voxels_per_radius, out, inlet="x-", outlet="x+", settings=None,
-          progress=True, field_stride=1, grains=None, initial_gas=None, max_memory=None, heartbeat=None):
+def drain(packing, schedule, voxels_per_radius, out, scene=None, numerics=None, inlet="x-", outlet="x+",
+          progress=True, field_stride=1, initial_gas=None, max_memory=None, heartbeat=None):
     """Primary drainage of ``packing`` through ``schedule`` (rising curvatures), recorded in the run file ``out``.
 
-    ``grains`` is the grain model (default fixed grains, see ``lsmpqs.grains``);
-    ``initial_gas`` as for ``PQSSolver``.  The grid's memory is estimated
-    first (``memory.check_memory``, against ``max_memory`` bytes or the
-    memory available), and a box without pore space is refused, both before
-    ``out`` is created.  ``progress`` and ``heartbeat`` as for ``run_schedule``.
+    Parameters
+    ----------
+    packing : Packing
+    schedule : sequence of float
+    voxels_per_radius : float
+    out : str
+        The run file to write; it stores the scene.
+    scene : Scene, optional
+        What the run simulates: the grain model (``Scene.grain_model``), the
+        force terms and trapping derive from it.  Default ``Scene("fixed",
+        packing.dim)``: fixed grains, gas-pressure forces, trapping.
+    numerics : dict, optional
+        Numerical solver settings, the fields of ``SolverSettings`` other
+        than trapping (e.g. ``{"max_time_steps": 5000}``).
+    inlet, outlet, initial_gas
+        As for ``PQSSolver``.
+    progress, heartbeat
+        As for ``run_schedule``.
+
+    The grid's memory is estimated first (``memory.check_memory``, against
+    ``max_memory`` bytes or the memory available), and a box without pore
+    space is refused, both before ``out`` is created.
 
     Returns
     -------
     Results
         What the run file holds; ``Results.read(out)`` gives the same later.
     """
+    scene = scene or Scene("fixed", packing.dim)
+    if scene.dimension != packing.dim:
+        raise SceneError(f"the scene is {scene.dimension}D and the packing {packing.dim}D")
+    grains, settings = scene.grain_model(), scene.solver_settings(**(numerics or {}))
     check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
                        initial_gas=initial_gas)
     check_pore_space(solver)
-    run_file = RunFile.create(out, solver, "drainage", schedule, grains or FixedGrains(), field_stride)
+    run_file = RunFile.create(out, solver, "drainage", schedule, grains, field_stride, scene)
     try:
         run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
@@ -131,8 +154,11 @@ def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None)
                                f"C = {last:g} (step {done}); the schedule starts at {schedule[0]:g}")
         solver = solver_at_end(drained)
         drainage_grains = grain_model(drained)
-    grains = FixedGrains(drainage_grains.gamma, drainage_grains.contact_angle)  # grains rest where drainage left them
-    run_file = RunFile.create(out, solver, "imbibition", schedule, grains, field_stride)
+        scene = drained.attrs.get("scene")
+    # the grains rest where drainage left them
+    grains = FixedGrains(*(getattr(drainage_grains, f.name) for f in fields(FixedGrains)))
+    scene = None if scene is None else replace(Scene.from_json(scene), mobility="fixed")
+    run_file = RunFile.create(out, solver, "imbibition", schedule, grains, field_stride, scene)
     try:
         run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:

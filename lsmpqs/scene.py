@@ -15,10 +15,13 @@ import json
 import math
 import numbers
 
+from .vacated import VACATED_SPACE
+
 MOBILITIES = ("fixed", "kinematic", "dem")
 COHESION_SCALINGS = ("inverse_radius", "uniform")
 # boolean effects, in the order effects() lists them
 _SWITCHES = ("gas_pressure", "surface_tension", "gravity", "friction", "cohesion", "trapping")
+_SEQUENCES = ("gravity_vector", "pinned")  # stored as JSON lists in HDF5 attributes
 
 
 class SceneError(ValueError):
@@ -74,6 +77,10 @@ class Scene:
         Kinematic step length (packing units); needed by 'kinematic'.
     rigid_fraction : float
         R_f of the kinematic rule: centres stay R_f (r_i + r_j) apart.
+    pinned : tuple of int
+        Grains the kinematic rule never moves (indices into the packing).
+    vacated_space : {'touching', 'water'}
+        What fills the space a moved grain vacated (``lsmpqs.vacated``).
     """
 
     mobility: str
@@ -96,6 +103,8 @@ class Scene:
     gravity_vector: tuple = None
     k0: float = None
     rigid_fraction: float = 0.8
+    pinned: tuple = ()
+    vacated_space: str = "touching"
 
     def __post_init__(self):
         if self.gravity_vector is not None:
@@ -104,6 +113,10 @@ class Scene:
             except (TypeError, ValueError):
                 raise SceneError(f"gravity_vector must be a sequence of numbers, got {self.gravity_vector!r}") from None
             object.__setattr__(self, "gravity_vector", g)
+        try:
+            object.__setattr__(self, "pinned", tuple(int(i) for i in self.pinned))
+        except (TypeError, ValueError):
+            raise SceneError(f"pinned must be a sequence of grain indices, got {self.pinned!r}") from None
         _check(self)
 
     def effects(self):
@@ -132,27 +145,32 @@ class Scene:
     def fixed_grains(self):
         """The grains of this scene held in place (``lsmpqs.grains.FixedGrains``), forces measured.
 
-        gamma and the contact angle (degrees) are the scene's;
-        with no gamma the forces are in units of gamma.  A scene with grains
-        that move has this as its fixed-grain reference.
+        gamma, the contact angle (degrees) and which force terms are computed
+        are the scene's; with no gamma the forces are in units of gamma.  A
+        scene with grains that move has this as its fixed-grain reference.
         """
         from .grains import FixedGrains
 
-        return FixedGrains(1.0 if self.gamma is None else self.gamma, self.contact_angle)
+        return FixedGrains(1.0 if self.gamma is None else self.gamma, self.contact_angle, self.gas_pressure,
+                           self.surface_tension)
 
-    def kinematic_grains(self, pinned=(), vacated_space="touching"):
-        """The grains of a 'kinematic' scene: the report's rule with the scene's k0 and rigid fraction.
+    def grain_model(self):
+        """The grain model lsmpqs runs for this scene's mobility (``lsmpqs.grains``).
 
-        ``pinned`` grains never move; ``vacated_space`` as for ``PQSSolver.move_grains``.
+        'fixed': ``fixed_grains()``; 'kinematic': the report's rule with the
+        scene's k0, rigid fraction, pinned grains and vacated space.  The
+        DEM ('dem') runs inside YADE (``yade_bridge.coupling.DemGrains``).
         """
         from .grains import KinematicGrains
         from .kinematic import KinematicRule
 
-        if self.mobility != "kinematic":
-            raise SceneError(f"kinematic_grains needs mobility 'kinematic', this scene has {self.mobility!r}")
         fixed = self.fixed_grains()
-        return KinematicGrains(fixed.gamma, fixed.contact_angle,
-                               rule=KinematicRule(self.k0, self.rigid_fraction, tuple(pinned), vacated_space))
+        if self.mobility == "fixed":
+            return fixed
+        if self.mobility == "dem":
+            raise SceneError("mobility 'dem' moves grains in YADE: run it with yade_bridge (cases/fracture.py)")
+        return KinematicGrains(fixed.gamma, fixed.contact_angle, fixed.gas_pressure, fixed.surface_tension,
+                               rule=KinematicRule(self.k0, self.rigid_fraction, self.pinned, self.vacated_space))
 
     def cohesion_of(self, radii):
         """Bond stress C_i (Pa) of grains of the given radii (an array or a number).
@@ -176,7 +194,7 @@ class Scene:
             value = getattr(self, f.name)
             if value is None:
                 continue
-            attrs[f.name] = json.dumps(list(value)) if f.name == "gravity_vector" else value
+            attrs[f.name] = json.dumps(list(value)) if f.name in _SEQUENCES else value
         return attrs
 
     @classmethod
@@ -192,7 +210,7 @@ class Scene:
                 value = value.item()
             if isinstance(value, bytes):
                 value = value.decode()
-            if name == "gravity_vector":
+            if name in _SEQUENCES:
                 value = tuple(json.loads(value))
             values[name] = value
         return cls(**values)
@@ -222,6 +240,8 @@ def _check(s):
         raise SceneError(f"poisson (shear/normal stiffness ratio) must be positive, got {s.poisson!r}")
     if not (_finite(s.rigid_fraction) and 0 < s.rigid_fraction <= 1):
         raise SceneError(f"rigid_fraction R_f must lie in (0, 1], got {s.rigid_fraction!r}")
+    if s.vacated_space not in VACATED_SPACE:
+        raise SceneError(f"vacated_space must be one of {list(VACATED_SPACE)}, got {s.vacated_space!r}")
     if s.cohesion_scaling not in COHESION_SCALINGS:
         raise SceneError(f"cohesion_scaling must be one of {list(COHESION_SCALINGS)}, got {s.cohesion_scaling!r}")
     if s.gravity_vector is not None:

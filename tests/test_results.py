@@ -7,6 +7,7 @@ from lsmpqs.grains import FixedGrains
 from lsmpqs.io import RunFile, RunFileError
 from lsmpqs.results import Results
 from lsmpqs.run import drain, run_schedule
+from lsmpqs.scene import Scene, SceneError
 
 PACKING = Packing([[0.0, 0.0], [0.0, 2.6]], [1.0, 1.0], [[-3.0, 0.0], [3.0, 2.6]])
 SCHEDULE = np.array([1.5, 2.5, 3.5])
@@ -66,3 +67,14 @@ def test_a_missing_snapshot_or_file_is_a_clear_error(drained, tmp_path):
         Results.read(drained[0]).phi(7)
     with pytest.raises((OSError, RunFileError)):
         Results.read(str(tmp_path / "absent.h5"))
+
+
+def test_the_run_file_stores_the_scene_and_the_solver_follows_it(tmp_path):
+    scene = Scene("kinematic", 2, k0=0.05, trapping=False, pinned=(1,), vacated_space="water")
+    results = drain(PACKING, SCHEDULE[:1], 6, str(tmp_path / "kinematic.h5"), scene, {"max_time_steps": 4000},
+                    progress=False)
+    assert results.scene == scene
+    assert results.settings.trapping is False and results.settings.max_time_steps == 4000
+    with pytest.raises(SceneError, match="the scene is 3D and the packing 2D"):
+        drain(PACKING, SCHEDULE, 6, str(tmp_path / "wrong.h5"), Scene("fixed", 3), progress=False)
+    assert not (tmp_path / "wrong.h5").exists()

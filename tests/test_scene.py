@@ -94,17 +94,21 @@ def test_the_scene_gives_the_solver_settings_and_the_grain_models():
     from lsmpqs.grains import FixedGrains, KinematicGrains
     from lsmpqs.kinematic import KinematicRule
 
-    scene = Scene("kinematic", 2, trapping=False, gamma=0.05, contact_angle=30.0, k0=0.2, rigid_fraction=0.7)
+    scene = Scene("kinematic", 2, trapping=False, gamma=0.05, contact_angle=30.0, k0=0.2, rigid_fraction=0.7,
+                  pinned=(3,), vacated_space="water")
     settings = scene.solver_settings(max_time_steps=100)
     assert settings.trapping is False and settings.max_time_steps == 100
     with pytest.raises(SceneError, match="trapping is an effect of the scene"):
         scene.solver_settings(trapping=True)
-    assert scene.fixed_grains() == FixedGrains(0.05, 30.0)
-    assert scene.kinematic_grains(pinned=(3,), vacated_space="water") == KinematicGrains(
-        0.05, 30.0, rule=KinematicRule(0.2, 0.7, (3,), "water"))
-    assert Scene("fixed", 3).fixed_grains() == FixedGrains()  # no gamma: forces in units of gamma
-    with pytest.raises(SceneError, match="needs mobility 'kinematic'"):
-        Scene("fixed", 3).kinematic_grains()
+    # the scene's force switches: gas pressure on, surface tension off by default
+    assert scene.fixed_grains() == FixedGrains(0.05, 30.0, gas_pressure=True, surface_tension=False)
+    assert scene.grain_model() == KinematicGrains(0.05, 30.0, True, False,
+                                                  rule=KinematicRule(0.2, 0.7, (3,), "water"))
+    assert Scene("fixed", 3).grain_model() == FixedGrains(surface_tension=False)  # no gamma: units of gamma
+    with pytest.raises(SceneError, match="in YADE"):
+        Scene("dem", 3, gamma=0.05, young=1e8, density=2650.0).grain_model()
+    with pytest.raises(SceneError, match="vacated_space"):
+        Scene("kinematic", 2, k0=0.2, vacated_space="air")
 
 
 def test_grain_models_read_back_in_degrees_also_from_run_files_that_stored_radians():

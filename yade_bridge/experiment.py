@@ -176,10 +176,10 @@ def _create_run_file(path, solver, schedule, model, scene, length_unit):
     Grains the DEM does not move simulate the scene's effects less the DEM's
     (dem, friction, cohesion, gravity).
     """
-    run_file = RunFile.create(path, solver, "drainage", schedule, grains=model)
+    run_file = RunFile.create(path, solver, "drainage", schedule, model, scene=scene)
     effects = scene.effects() if model.name == "dem" else [e for e in scene.effects() if e not in
                                                             ("dem", "friction", "cohesion", "gravity")]
-    run_file.attrs.update({"scene": scene.to_json(), "effects": json.dumps(effects), "length_unit_m": length_unit})
+    run_file.attrs.update({"effects": json.dumps(effects), "length_unit_m": length_unit})
     return run_file
 
 
