@@ -302,32 +302,8 @@ def sample_surface(excess, shape, origin, spacing, centres, radii, grain, member
         line_density[k] = 0.0
         for a in range(dim):
             exposure_gradient[k, a] = 0.0
-        # exposure: is the surface point inside another grain (or, beyond a face, inside this grain's image)?
-        for a in range(dim):
-            point[a] = centre[a] + radius * n[a]
-        fold_into_grid(point, origin, spacing, shape, u, sign)
-        folded = False
-        for a in range(dim):
-            x = origin[a] + spacing * u[a]
-            if abs(x - point[a]) > 1e-9 * spacing:
-                folded = True
-            point[a] = x
-        # other grains: x falls from 1 to 0 over penetration depths -w/2 to w/2, centred on the rim;
-        # this grain's own mirror image: over 0 to w, so that a grain centred on a face (its image
-        # coincides with it, depth 0) keeps its whole surface
-        depth = _penetration(point, centres, radii, members, grain, gradient)
-        hidden, slope = _smooth_step(2.0 * depth / exposure_width)
-        if folded:
-            distance = 0.0
-            for a in range(dim):
-                distance += (point[a] - centre[a]) ** 2
-            distance = math.sqrt(distance)
-            own, own_slope = _smooth_step(2.0 * (radius - distance) / exposure_width - 1.0)
-            if own > hidden:
-                hidden, slope = own, own_slope
-                for a in range(dim):
-                    gradient[a] = -(point[a] - centre[a]) / distance if distance > 0.0 else 0.0
-        exposure[k] = 1.0 - hidden
+        exposure[k], slope = _exposure(centres, radii, grain, members, n, origin, spacing, shape, exposure_width,
+                                       point, u, sign, gradient)
         if exposure[k] <= 0.0:
             continue
         if want_rim and slope > 0.0:
@@ -341,32 +317,79 @@ def sample_surface(excess, shape, origin, spacing, centres, radii, grain, member
                                    sign)
         if not want_line or abs(f) > contact[3] + 4.0 * step:
             continue   # F changes by less than 4 spacings per spacing of arc: no transition within reach
-        # |grad_s g| by central differences along an orthonormal basis of the tangent plane,
-        # built by Gram-Schmidt from the coordinate axes other than the one closest to n
-        closest = 0
-        for a in range(dim):
-            if abs(n[a]) > abs(n[closest]):
-                closest = a
-        count = 0
+        # |grad_s g| by central differences along an orthonormal basis of the tangent plane
+        _tangent_basis(n, basis)
         total = 0.0
-        for axis in range(dim):
-            if axis == closest:
-                continue
-            for a in range(dim):
-                basis[count, a] = (1.0 if a == axis else 0.0) - n[axis] * n[a]
-            for b in range(count):
-                dot = 0.0
-                for a in range(dim):
-                    dot += basis[count, a] * basis[b, a]
-                for a in range(dim):
-                    basis[count, a] -= dot * basis[b, a]
-            norm = 0.0
-            for a in range(dim):
-                norm += basis[count, a] ** 2
-            norm = math.sqrt(norm)
-            for a in range(dim):
-                basis[count, a] /= norm
+        for count in range(dim - 1):
             total += _difference(excess, shape, origin, spacing, centre, radius, n, basis[count], step, shells,
                                  contact, point, u, sign, moved) ** 2
-            count += 1
         line_density[k] = math.sqrt(total)
+
+
+@njit(cache=True)
+def _exposure(centres, radii, grain, members, n, origin, spacing, shape, exposure_width, point, u, sign, gradient):
+    """Exposure x of the surface point of ``grain`` with normal ``n``, and the slope of its smooth step.
+
+    Is the point inside another grain (or, beyond a face, inside this
+    grain's image)?  Leaves the point folded into the grid in ``point``
+    (its grid coordinates in ``u``, the fold's signs in ``sign``) and the
+    penetration gradient in ``gradient``.
+    """
+    dim = shape.shape[0]
+    centre = centres[grain]
+    radius = radii[grain]
+    for a in range(dim):
+        point[a] = centre[a] + radius * n[a]
+    fold_into_grid(point, origin, spacing, shape, u, sign)
+    folded = False
+    for a in range(dim):
+        x = origin[a] + spacing * u[a]
+        if abs(x - point[a]) > 1e-9 * spacing:
+            folded = True
+        point[a] = x
+    # other grains: x falls from 1 to 0 over penetration depths -w/2 to w/2, centred on the rim;
+    # this grain's own mirror image: over 0 to w, so that a grain centred on a face (its image
+    # coincides with it, depth 0) keeps its whole surface
+    depth = _penetration(point, centres, radii, members, grain, gradient)
+    hidden, slope = _smooth_step(2.0 * depth / exposure_width)
+    if folded:
+        distance = 0.0
+        for a in range(dim):
+            distance += (point[a] - centre[a]) ** 2
+        distance = math.sqrt(distance)
+        own, own_slope = _smooth_step(2.0 * (radius - distance) / exposure_width - 1.0)
+        if own > hidden:
+            hidden, slope = own, own_slope
+            for a in range(dim):
+                gradient[a] = -(point[a] - centre[a]) / distance if distance > 0.0 else 0.0
+    return 1.0 - hidden, slope
+
+
+@njit(cache=True)
+def _tangent_basis(n, basis):
+    """Orthonormal basis (rows of ``basis``) of the plane normal to ``n``, by Gram-Schmidt from the
+    coordinate axes other than the one closest to ``n``."""
+    dim = n.shape[0]
+    closest = 0
+    for a in range(dim):
+        if abs(n[a]) > abs(n[closest]):
+            closest = a
+    count = 0
+    for axis in range(dim):
+        if axis == closest:
+            continue
+        for a in range(dim):
+            basis[count, a] = (1.0 if a == axis else 0.0) - n[axis] * n[a]
+        for b in range(count):
+            dot = 0.0
+            for a in range(dim):
+                dot += basis[count, a] * basis[b, a]
+            for a in range(dim):
+                basis[count, a] -= dot * basis[b, a]
+        norm = 0.0
+        for a in range(dim):
+            norm += basis[count, a] ** 2
+        norm = math.sqrt(norm)
+        for a in range(dim):
+            basis[count, a] /= norm
+        count += 1
