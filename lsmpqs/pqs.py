@@ -341,13 +341,9 @@ class PQSSolver:
             updates += interval * band.shape[0] * s.runge_kutta
             current = self._phi.ravel()
             measured, drift, gradient_growth = rest.measure(current)
-            tock = time.perf_counter()
-            timing["levelset"] += tock - tick
-            relocked = s.trapping and self._update_trapping()
-            now = self.water_saturation()
-            change, saturation = abs(now - saturation), now
+            timing["levelset"] += time.perf_counter() - tick
+            relocked, change, saturation = self._check_phases(saturation, timing)
             tick = time.perf_counter()
-            timing["connectivity"] += tick - tock
             moved = rest.moved if measured else np.nan
             LOG.debug("C=%g step %d: moved %.3g (at rest below %.3g), drift %.3g, |grad phi| error grown %.3g, "
                       "dSw %.3g%s", curvature, steps, moved, threshold, drift, gradient_growth, change,
@@ -374,6 +370,18 @@ class PQSSolver:
                           f"{max_steps} time steps (largest motion {rest.moved:.3g} node spacings "
                           f"per check, at rest below {threshold:.3g}); raise max_time_steps or the tolerances",
                           stacklevel=2)
+        return self._record(curvature, saturation, steps, updates, converged, start, timing)
+
+    def _check_phases(self, saturation, timing):
+        """After a check interval: update the trapping locks and measure Sw; (locks changed, |dSw|, Sw)."""
+        tick = time.perf_counter()
+        relocked = self.settings.trapping and self._update_trapping()
+        now = self.water_saturation()
+        timing["connectivity"] += time.perf_counter() - tick
+        return relocked, abs(now - saturation), now
+
+    def _record(self, curvature, saturation, steps, updates, converged, start, timing):
+        """The StepRecord of an equilibration that began at ``start`` (perf_counter) with these timings."""
         tick = time.perf_counter()
         spans = self.percolated()
         timing["connectivity"] += time.perf_counter() - tick
