@@ -150,7 +150,35 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
     grains = _read(vtkXMLUnstructuredGridReader, grains_file)
     renderer = vtkRenderer()
     renderer.SetBackground(1, 1, 1)
+    renderer.AddActor(_phase_actor(gas))
+    renderer.AddActor(_meniscus_actor(gas))
+    moved = _displacement_table(grains)
+    for actor in _grain_actors(grains, moved, gas.GetBounds()):
+        renderer.AddActor(actor)
+    annotations = _annotations(gas, moved, size)
+    viewport = (0.0, 0.11, 0.78, 0.93)
+    renderer.SetViewport(*viewport)
+    annotations.SetLayer(0)
+    renderer.SetLayer(1)
+    window = vtkRenderWindow()
+    window.SetOffScreenRendering(1)
+    window.SetSize(*size)
+    window.SetNumberOfLayers(2)
+    window.AddRenderer(annotations)
+    window.AddRenderer(renderer)
+    _frame(renderer.GetActiveCamera(), renderer, gas.GetBounds(), viewport, size)
+    window.Render()
+    shot = vtkWindowToImageFilter()
+    shot.SetInput(window)
+    shot.Update()
+    writer = vtkPNGWriter()
+    writer.SetFileName(png)
+    writer.SetInputConnection(shot.GetOutputPort())
+    writer.Write()
 
+
+def _phase_actor(gas):
+    """The grid nodes as pixels coloured by phase."""
     phases = vtkLookupTable()
     phases.IndexedLookupOn()
     phases.SetNumberOfTableValues(len(PHASES))
@@ -165,8 +193,11 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
     image_mapper.SelectColorArray("phase")
     image_actor = vtkActor()
     image_actor.SetMapper(image_mapper)
-    renderer.AddActor(image_actor)
+    return image_actor
 
+
+def _meniscus_actor(gas):
+    """The contour phi = 0 as a black line just above the phases."""
     gas.GetPointData().SetActiveScalars("phi")
     meniscus = vtkContourFilter()
     meniscus.SetInputData(gas)
@@ -179,15 +210,24 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
     meniscus_actor.GetProperty().SetColor(0, 0, 0)
     meniscus_actor.GetProperty().SetLineWidth(2)
     meniscus_actor.SetPosition(0, 0, 0.01)
-    renderer.AddActor(meniscus_actor)
+    return meniscus_actor
 
+
+def _displacement_table(grains):
+    """White (unmoved) to dark grey (the largest displacement): apart from every phase colour."""
     displacement = vtk_to_numpy(grains.GetPointData().GetArray("displacementLen"))
     moved = vtkLookupTable()
     moved.SetRange(0.0, max(float(displacement.max()), 1e-12))
-    moved.SetHueRange(0.0, 0.0)           # white to black: apart from every phase colour
+    moved.SetHueRange(0.0, 0.0)
     moved.SetSaturationRange(0.0, 0.0)
     moved.SetValueRange(0.97, 0.25)
     moved.Build()
+    return moved
+
+
+def _grain_actors(grains, moved, bounds):
+    """The grains as disks filled by displacement, and their outlines."""
+    actors = []
     for polygon, z, colour_by in ((True, 0.02, True), (False, 0.03, False)):
         disk = vtkRegularPolygonSource()
         disk.SetNumberOfSides(64)
@@ -200,7 +240,7 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
         glyphs.SetScaleModeToScaleByMagnitude()
         glyphs.SetScaleFactor(1.0)
         glyphs.OrientOff()
-        for plane in _box_planes(gas.GetBounds()):   # the disks stop at the box faces, as the pore space does
+        for plane in _box_planes(bounds):   # the disks stop at the box faces, as the pore space does
             glyphs.AddClippingPlane(plane)
         if colour_by:
             glyphs.SetLookupTable(moved)
@@ -215,9 +255,13 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
         if not colour_by:
             actor.GetProperty().SetColor(0.1, 0.1, 0.1)
             actor.GetProperty().SetLineWidth(1.5)
-        renderer.AddActor(actor)
+        actors.append(actor)
+    return actors
 
-    annotations = vtkRenderer()             # the whole window, under the scene: title, legend, colour bar
+
+def _annotations(gas, moved, size):
+    """The whole window, under the scene: title, legend, colour bar."""
+    annotations = vtkRenderer()
     annotations.SetBackground(1, 1, 1)
     names = ("grain (grid nodes)",) + PHASES[1:]
     _legend(annotations, names, PHASE_COLOURS, (0.8 * size[0], 0.75 * size[1]), 26)
@@ -230,33 +274,19 @@ def render(gas_file, grains_file, png, size=(1500, 1000)):
     title.GetTextProperty().SetColor(0.1, 0.1, 0.1)
     title.SetPosition(20, size[1] - 45)
     annotations.AddViewProp(title)
-    viewport = (0.0, 0.11, 0.78, 0.93)
-    renderer.SetViewport(*viewport)
-    annotations.SetLayer(0)
-    renderer.SetLayer(1)
-    window = vtkRenderWindow()
-    window.SetOffScreenRendering(1)
-    window.SetSize(*size)
-    window.SetNumberOfLayers(2)
-    window.AddRenderer(annotations)
-    window.AddRenderer(renderer)
-    camera = renderer.GetActiveCamera()
+    return annotations
+
+
+def _frame(camera, renderer, bounds, viewport, size):
+    """A parallel camera looking down z at the whole box, filling the viewport."""
     camera.ParallelProjectionOn()
     renderer.ResetCamera()
-    x0, x1, y0, y1, _, _ = gas.GetBounds()
+    x0, x1, y0, y1, _, _ = bounds
     camera.SetFocalPoint((x0 + x1) / 2, (y0 + y1) / 2, 0.0)
     camera.SetPosition((x0 + x1) / 2, (y0 + y1) / 2, 10.0 * max(x1 - x0, y1 - y0))
     aspect = (viewport[2] - viewport[0]) * size[0] / ((viewport[3] - viewport[1]) * size[1])
     camera.SetParallelScale(0.52 * max(y1 - y0, (x1 - x0) / aspect))
     renderer.ResetCameraClippingRange()
-    window.Render()
-    shot = vtkWindowToImageFilter()
-    shot.SetInput(window)
-    shot.Update()
-    writer = vtkPNGWriter()
-    writer.SetFileName(png)
-    writer.SetInputConnection(shot.GetOutputPort())
-    writer.Write()
 
 
 def shown_step(gas_pvd):
