@@ -32,7 +32,7 @@ def _tiny_packings():
 
 
 def compile_kernels():
-    """Run a few time steps, a reinitialisation, a trapping check and the forces in 2D and 3D.
+    """Run a few time steps, a reinitialisation, a trapping check, a curvature sample and the forces in 2D and 3D.
 
     The kernels take the scheme and the dimension as arguments, not as
     types, so one call per dimension compiles every variant.
@@ -46,6 +46,7 @@ def compile_kernels():
         for packing in _tiny_packings():
             solver = PQSSolver(packing, 4, settings=settings)
             solver.equilibrate(2.0)
+            solver.free_interface_curvature(clearance=0.0)
             grain_forces(solver.phi, solver.grid, solver.packing, pc=2.0, gamma=1.0)
     return time.perf_counter() - started
 
