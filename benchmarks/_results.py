@@ -1,0 +1,104 @@
+"""Where the benchmarks put their results, and the tables they print and write there.
+
+Each benchmark prints its tables as it runs and writes them as markdown into
+``docs/results/<benchmark>.md``, next to its CSV and figure, so that the doc
+pages link to the measured numbers instead of copying them.  A page is a
+title, a short text and sections; each section starts with how its numbers
+were made (the command, the date, the core count, the numpy and numba
+versions), so a run that makes only some sections replaces those and keeps
+the others.
+"""
+from dataclasses import dataclass
+import datetime
+import os
+import shlex
+import sys
+from typing import Callable
+
+import numba
+import numpy as np
+
+REPOSITORY = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+RESULTS = os.path.join(REPOSITORY, "docs", "results")
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "NUMBA_NUM_THREADS")   # part of the command when set
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a result table: its title, its width when printed, and the text of a row in it."""
+
+    title: str
+    width: int
+    cell: Callable[[dict], str]
+    align: str = ">"
+
+
+def printed_header(columns):
+    """The title line of a table printed in fixed-width columns."""
+    return " ".join(f"{c.title:{c.align}{c.width}}" for c in columns)
+
+
+def printed_row(columns, row):
+    """One row of a table printed in fixed-width columns."""
+    return " ".join(f"{c.cell(row):{c.align}{c.width}}" for c in columns)
+
+
+def markdown_table(columns, rows):
+    """The same table as markdown, one line per row."""
+    def line(cells):
+        return "| " + " | ".join(cell.strip().replace("|", "\\|") for cell in cells) + " |"
+
+    lines = [line(c.title for c in columns), "|" + "---|" * len(columns)]
+    lines += [line(c.cell(row) for c in columns) for row in rows]
+    return "\n".join(lines)
+
+
+def provenance():
+    """How this process was started and where: the command, the date, the cores, numpy's and numba's versions."""
+    settings = [f"{name}={os.environ[name]}" for name in THREAD_VARIABLES if name in os.environ]
+    script = os.path.relpath(os.path.abspath(sys.argv[0]), REPOSITORY)
+    command = " ".join(settings + ["python3", shlex.join([script] + sys.argv[1:])])
+    return (f"`{command}`, {datetime.date.today().isoformat()}, {os.cpu_count()} cores, "
+            f"numpy {np.__version__}, numba {numba.__version__}")
+
+
+def read_sections(path):
+    """The sections of a page written by ``write_page``, {heading: text}; empty if there is no page yet."""
+    if not os.path.exists(path):
+        return {}
+    with open(path) as handle:
+        parts = ("\n" + handle.read()).split("\n## ")[1:]
+    return dict((heading, text.strip()) for heading, text in (part.split("\n", 1) for part in parts))
+
+
+def write_page(folder, name, title, about, sections, order=()):
+    """Write ``folder/name.md``: ``title``, ``about``, then ``sections`` and the page's other sections.
+
+    Parameters
+    ----------
+    folder, name : str
+        Where the page goes; its figures and CSV files are named relative to it.
+    title, about : str
+        The page's title and the text under it (what the page holds, where its
+        columns are explained), written anew each time.
+    sections : dict
+        {heading: markdown} of what this run measured.  Each replaces the
+        section of that heading, under a line saying how it was made; the
+        sections of the page this run did not make are kept as they were.
+    order : sequence of str
+        The headings in the order the page shows them; others follow.
+
+    Returns
+    -------
+    str
+        The page's path.
+    """
+    path = os.path.join(folder, f"{name}.md")
+    merged = read_sections(path)
+    merged.update({heading: f"{provenance()}\n\n{text.strip()}" for heading, text in sections.items()})
+    headings = [h for h in order if h in merged] + [h for h in merged if h not in order]
+    os.makedirs(folder, exist_ok=True)
+    with open(path, "w") as handle:
+        handle.write(f"# {title}\n\n{about.strip()}\n")
+        handle.writelines(f"\n## {heading}\n\n{merged[heading]}\n" for heading in headings)
+    return path
