@@ -52,10 +52,12 @@ internal temporaries are not seen) over a second, untimed pass that builds
 the solver again and replays every curvature step from the timed run's
 saved state for one check interval.  Allocation sizes do not depend on how
 long a step runs, and tracemalloc slows the Python-level loop, so it is kept
-out of the timed pass.
+out of the timed pass.  The peak differs slightly from run to run of the
+same code by a little, unlike the errors and step counts.
 Every run caps a curvature step at ``STEP_CAP`` x voxels_per_radius^2 time
-steps (the default 200 000 lets a step that never meets the steady-state
-test run for an hour); "unconv" counts the steps that hit the cap.
+steps (the solver's default cap), so that a step that never meets the
+steady-state test is counted instead of running on; "unconv" counts the
+steps that hit the cap.
 
 Scaling: a 2D pack of 40 disks (a jammed packing shrunk by 15 %) drained
 through C = 3, 3.5, 4 at 4-12 voxels per radius; least-squares exponents of
@@ -67,7 +69,10 @@ time steps at C = 3 with the narrow band on and off, since with it on the
 band grows as N^(1/2) and the two cannot be told apart).  The same
 exponents are printed for the 3D throat's resolution sweep.
 
-    nice -n 5 /usr/bin/python3 benchmarks/accuracy_cost.py [--quick] [--out DIR] [--only CASE ...]
+    NUMBA_NUM_THREADS=1 nice -n 5 /usr/bin/python3 benchmarks/accuracy_cost.py [--quick] [--out DIR] [--only CASE ...]
+
+On a machine other jobs share, one numba thread (docs/solver.md) gives the
+same numbers, and wall times that do not wait for a busy core.
 
 Writes DIR/accuracy_cost.md (the tables), DIR/accuracy_cost.csv (every row)
 and DIR/accuracy_cost.png (the figure); DIR defaults to docs/results.  A run
