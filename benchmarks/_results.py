@@ -4,9 +4,9 @@ Each benchmark prints its tables as it runs and writes them as markdown into
 ``docs/results/<benchmark>.md``, next to its CSV and figure, so that the doc
 pages link to the measured numbers instead of copying them.  A page is a
 title, a short text and sections; each section starts with how its numbers
-were made (the command, the date, the core count, the numpy and numba
-versions), so a run that makes only some sections replaces those and keeps
-the others.
+were made (the command, the date, the core count and load, the numpy and
+numba versions), so a run that makes only some sections replaces those and
+keeps the others.
 """
 from dataclasses import dataclass
 import datetime
@@ -54,12 +54,13 @@ def markdown_table(columns, rows):
 
 
 def provenance():
-    """How this process was started and where: the command, the date, the cores, numpy's and numba's versions."""
+    """How this process was started and where: the command, the date, the cores and their load, numpy's and numba's
+    versions."""
     settings = [f"{name}={os.environ[name]}" for name in THREAD_VARIABLES if name in os.environ]
     script = os.path.relpath(os.path.abspath(sys.argv[0]), REPOSITORY)
     command = " ".join(settings + ["python3", shlex.join([script] + sys.argv[1:])])
-    return (f"`{command}`, {datetime.date.today().isoformat()}, {os.cpu_count()} cores, "
-            f"numpy {np.__version__}, numba {numba.__version__}")
+    return (f"`{command}`, {datetime.date.today().isoformat()}, {os.cpu_count()} cores "
+            f"(load average {os.getloadavg()[0]:.1f} when written), numpy {np.__version__}, numba {numba.__version__}")
 
 
 def read_sections(path):
