@@ -1,43 +1,75 @@
-"""Speed of the fixed-grain solver on the two reference packings of the issue.
+"""Speed of the fixed-grain solver on two reference packings.
 
 For a 3D random pack of 100 spheres at 10 voxels per radius and a 2D pack of
 300 disks (and, with ``--only 3D-1000``, a 3D pack of 1000 spheres at 6
 voxels per radius from C 2 to 5 by 0.25, the size a 3D coupled case needs),
-drain through a few curvature steps and print, per step: time
-steps, wall time, its split into level-set time, reinitialisation and
-connectivity, nanoseconds per node update (one node, one Runge-Kutta
-stage) and the process's peak resident memory so far, in MiB, and above what it held before the solver was built, in bytes per padded grid node.  With ``--compare`` the solver also runs without its morphological
-start on the same packing in the same process, and the wall-time ratio of
-the two is printed.  After each packing, the time step (both Runge-Kutta
-stages, the parallel kernel) is timed from the final state on one thread
-and on all of numba's threads, and their ratio printed.
+drain through a few curvature steps and print, per step: time steps, wall
+time, its split into level-set time, reinitialisation and connectivity,
+nanoseconds per node update (one node, one Runge-Kutta stage) and the
+process's peak resident memory so far, in MiB, and above what it held
+before the solver was built, in bytes per padded grid node.  With
+``--compare`` the solver also runs without its morphological start on the
+same packing in the same process, and the wall-time ratio of the two is
+printed.  After each packing, the time step (both Runge-Kutta stages, the
+parallel kernel) is timed from the final state on one thread and on all of
+numba's threads, and their ratio printed.
 
     python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D|3D-1000]
     python3 benchmarks/speed.py --kernel      # the time-step kernel alone, ns per node and stage
     python3 benchmarks/speed.py --throats     # 2D and 3D throats drained to their entry, CPU seconds
+
+Each workload (each packing, the kernel, the throats) writes its section of
+``speed.md`` in ``--results`` (default docs/results): a run replaces the
+sections of the workloads it ran and keeps the others.  The 3D pack of 100
+spheres at 10 voxels per radius takes most of an hour on one thread, the
+1000-sphere pack hours; the 2D pack, the kernel and the throats minutes.
 """
 import argparse
+import os
 import resource
+import sys
 import time
 
 import numba
 import numpy as np
 
-from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule
-from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage
-from lsmpqs.generators import random_packing
-from lsmpqs.throats import three_sphere_throat, throat_2d
-parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
-parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
-parser.add_argument("--compare", action="store_true", help="also run without the morphological start")
-parser.add_argument("--only", choices=("3D", "2D", "3D-1000"),
-                    help="run one packing (3D-1000 runs only when asked for)")
-parser.add_argument("--kernel", action="store_true",
-                    help="only time one Runge-Kutta stage on every node of a 90^3 field (ns per node), and stop")
-parser.add_argument("--throats", action="store_true",
-                    help="only drain the 2D two-disk and 3D three-sphere throats to their entry (CPU s), and stop")
-args = parser.parse_args()
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
+
+from _results import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
+from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
+from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
+from lsmpqs.generators import random_packing  # noqa: E402
+from lsmpqs.throats import three_sphere_throat, throat_2d  # noqa: E402
+
+KERNEL_HEADING, THROATS_HEADING = "time-step kernel", "throats"
+ABOUT = """Written by `benchmarks/speed.py`; its docstring says what each workload drains and times.
+Each section is replaced by a run of its workload, on a machine that may have been shared: the
+header line of each section says how and when it was made."""
+STEP_COLUMNS = [
+    Column("case", 18, lambda r: r["case"], "<"), Column("start", 7, lambda r: r["start"], "<"),
+    Column("C", 5, lambda r: f"{r['C']:.2f}"), Column("Sw", 6, lambda r: f"{r['Sw']:.3f}"),
+    Column("steps", 7, lambda r: f"{r['steps']:d}"), Column("wall s", 7, lambda r: f"{r['wall']:.2f}"),
+    Column("levelset", 8, lambda r: f"{r['levelset']:.2f}"), Column("reinit", 7, lambda r: f"{r['reinit']:.2f}"),
+    Column("connect", 7, lambda r: f"{r['connect']:.2f}"), Column("ns/update", 9, lambda r: f"{r['ns']:.1f}"),
+    Column("peak MiB", 8, lambda r: f"{r['MiB']:.0f}"), Column("B/node", 6, lambda r: f"{r['B_node']:.0f}"),
+    Column(" converged", 0, lambda r: f" {r['converged']}", "<")]
+
+
+def parse_args():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="coarser grids, for a smoke run")
+    parser.add_argument("--max-time-steps", type=int, default=30000, help="cap per curvature step")
+    parser.add_argument("--compare", action="store_true", help="also run without the morphological start")
+    parser.add_argument("--only", choices=("3D", "2D", "3D-1000"),
+                        help="run one packing (3D-1000 runs only when asked for)")
+    parser.add_argument("--kernel", action="store_true",
+                        help="only time one Runge-Kutta stage on every node of a 90^3 field (ns per node), and stop")
+    parser.add_argument("--throats", action="store_true",
+                        help="only drain the 2D two-disk and 3D three-sphere throats to their entry (CPU s), and stop")
+    parser.add_argument("--results", default=RESULTS, help="folder of speed.md")
+    return parser.parse_args()
+
 
 def open_disk_packing():
     """300 disks of a jammed 2D packing shrunk by 15 %: touching disks would close every 2D pore."""
@@ -45,22 +77,33 @@ def open_disk_packing():
     return Packing(jammed.centres, 0.85 * jammed.radii, jammed.box)
 
 
-def run(name, packing, voxels, schedule, morphological_start):
-    """Drain on ``schedule``, printing each step as it ends; returns the solver and the wall seconds."""
-    settings = SolverSettings(max_time_steps=args.max_time_steps, morphological_start=morphological_start)
+def packing_workloads(quick):
+    """{--only name: (heading, packing builder, voxels per radius, curvatures in 1/radius)}."""
+    return {"3D": ("3D, 100 spheres", lambda: random_packing(100, 3, seed=1), 5 if quick else 10,
+                   [3.0, 4.0, 4.5, 5.0]),
+            "2D": ("2D, 300 disks", open_disk_packing, 6 if quick else 8, [3.0, 4.0, 5.0, 6.0]),
+            "3D-1000": ("3D-1000 spheres", lambda: random_packing(1000, 3, seed=1), 4 if quick else 6,
+                        list(curvature_schedule(2.0, 5.0, 0.25, +1)))}
+
+
+def run(name, packing, voxels, schedule, morphological_start, max_time_steps):
+    """Drain on ``schedule``, printing each step as it ends; returns the solver, the wall seconds and the rows."""
+    settings = SolverSettings(max_time_steps=max_time_steps, morphological_start=morphological_start)
     before = peak_rss_bytes()  # the interpreter, numpy, numba's kernels
     solver = PQSSolver(packing, voxels, settings=settings)
     started = time.perf_counter()
     padded_nodes = np.prod(solver.layout.padded_shape)
+    rows = []
     for curvature in schedule:
         r = solver.equilibrate(curvature)
-        ns = 1e9 * r.levelset_seconds / max(r.node_updates, 1)
         rss = peak_rss_bytes()
-        print(f"{name:<18} {'morph' if morphological_start else 'march':<7} {r.curvature:5.2f} "
-              f"{r.water_saturation:6.3f} {r.time_steps:7d} {r.wall_seconds:7.2f} {r.levelset_seconds:8.2f} "
-              f"{r.reinit_seconds:7.2f} {r.connectivity_seconds:7.2f} {ns:9.1f} {rss / 2 ** 20:8.0f} "
-              f"{(rss - before) / padded_nodes:6.0f}  {r.converged}", flush=True)
-    return solver, time.perf_counter() - started
+        rows.append({"case": name, "start": "morph" if morphological_start else "march", "C": r.curvature,
+                     "Sw": r.water_saturation, "steps": r.time_steps, "wall": r.wall_seconds,
+                     "levelset": r.levelset_seconds, "reinit": r.reinit_seconds, "connect": r.connectivity_seconds,
+                     "ns": 1e9 * r.levelset_seconds / max(r.node_updates, 1), "MiB": rss / 2 ** 20,
+                     "B_node": (rss - before) / padded_nodes, "converged": r.converged})
+        print(printed_row(STEP_COLUMNS, rows[-1]), flush=True)
+    return solver, time.perf_counter() - started, rows
 
 
 def peak_rss_bytes():
@@ -90,6 +133,28 @@ def time_step_seconds(solver, curvature, thread_counts, repeats=20):
     return seconds, band.shape[0]
 
 
+def packing_section(name, packing, voxels, schedule, args):
+    """Drain one packing (and without the morphological start with --compare); its printed notes and its section."""
+    totals, rows = {}, []
+    for start in (True, False) if args.compare else (True,):
+        solver, totals[start], started_rows = run(name, packing, voxels, schedule, start, args.max_time_steps)
+        rows += started_rows
+    notes = [f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule {totals[True]:.1f} s"]
+    threads = numba.config.NUMBA_NUM_THREADS
+    if threads > 1:
+        seconds, band = time_step_seconds(solver, schedule[-1], (1, threads))
+        notes.append(f"{name}: time step on {band:,} band nodes: {1e3 * seconds[1]:.1f} ms on 1 thread, "
+                     f"{1e3 * seconds[threads]:.1f} ms on {threads}; ratio {seconds[1] / seconds[threads]:.2f}")
+    if args.compare:
+        notes.append(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
+                     f"ratio {totals[False] / totals[True]:.2f}")
+    for note in notes:
+        print(note, flush=True)
+    intro = (f"{voxels:g} voxels per radius, at most {args.max_time_steps} time steps per curvature step, "
+             f"{numba.config.NUMBA_NUM_THREADS} numba thread(s)")
+    return f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)
+
+
 def kernel_nanoseconds(scheme, n=90, repeats=10):
     """CPU nanoseconds per node of one ``pqs_stage`` on every node of a perturbed n^3 sphere field."""
     layout = PaddedLayout((n, n, n))
@@ -106,9 +171,19 @@ def kernel_nanoseconds(scheme, n=90, repeats=10):
     return 1e9 * (time.process_time() - started) / repeats / layout.interior_index.size
 
 
-def drain_to_entry(packing, voxels, schedule):
+def kernel_section():
+    """Time the kernel of each scheme; the printed lines are the section."""
+    lines = []
+    for scheme in SCHEMES:
+        lines.append(f"pqs_stage, {scheme}, 90^3 nodes, {numba.get_num_threads()} thread(s): "
+                     f"{kernel_nanoseconds(scheme):.0f} ns per node and stage")
+        print(lines[-1], flush=True)
+    return "\n".join(f"- {line}" for line in lines)
+
+
+def drain_to_entry(packing, voxels, schedule, max_time_steps):
     """CPU seconds, time steps and the first percolating curvature of a staircase stopped at the entry."""
-    solver = PQSSolver(packing, voxels, settings=SolverSettings(max_time_steps=args.max_time_steps))
+    solver = PQSSolver(packing, voxels, settings=SolverSettings(max_time_steps=max_time_steps))
     started, steps = time.process_time(), 0
     for curvature in schedule:
         record = solver.equilibrate(curvature)
@@ -118,50 +193,37 @@ def drain_to_entry(packing, voxels, schedule):
     return time.process_time() - started, steps, None
 
 
-if args.throats:
+def throats_section(max_time_steps):
+    """Drain the two throats to their entry; the printed lines are the section."""
+    lines = []
     for name, packing, voxels, schedule in (
             ("2D two-disk throat, half-gap 0.3 R, 16 voxels per radius, C R 2.5:4.2:0.02",
              throat_2d(1.0, 1.0, half_gap=0.3), 16, curvature_schedule(2.5, 4.2, 0.02, +1)),
             ("3D three-sphere throat, gap 0.2 R, 16 voxels per radius, C R 5.0:7.6:0.05",
              three_sphere_throat(1.0, 0.2, 16), 16, curvature_schedule(5.0, 7.6, 0.05, +1))):
-        seconds, steps, entry = drain_to_entry(packing, voxels, schedule)
-        print(f"{name}: {seconds:.1f} CPU s, {steps} time steps, entry step C R = {entry:.2f}", flush=True)
-    raise SystemExit
+        seconds, steps, entry = drain_to_entry(packing, voxels, schedule, max_time_steps)
+        lines.append(f"{name}: {seconds:.1f} CPU s, {steps} time steps, entry step C R = {entry:.2f}")
+        print(lines[-1], flush=True)
+    return "\n".join(f"- {line}" for line in lines)
 
 
-if args.kernel:
-    for scheme in SCHEMES:
-        print(f"pqs_stage, {scheme}, 90^3 nodes, {numba.get_num_threads()} thread(s): "
-              f"{kernel_nanoseconds(scheme):.0f} ns per node and stage", flush=True)
-    raise SystemExit
+def main():
+    args = parse_args()
+    workloads = packing_workloads(args.quick)
+    if args.throats:
+        sections = {THROATS_HEADING: throats_section(args.max_time_steps)}
+    elif args.kernel:
+        sections = {KERNEL_HEADING: kernel_section()}
+    else:
+        wanted = [args.only] if args.only else ["3D", "2D"]
+        print(printed_header(STEP_COLUMNS), flush=True)
+        sections = {}
+        for heading, build, voxels, schedule in (workloads[key] for key in wanted):
+            sections[heading] = packing_section(heading, build(), voxels, schedule, args)
+    order = [heading for heading, *_ in workloads.values()] + [KERNEL_HEADING, THROATS_HEADING]
+    page = write_page(args.results, "speed", "Speed", ABOUT, sections, order)
+    print(f"\nwrote {page}", flush=True)
 
 
-if args.only == "3D-1000":
-    CASES = [("3D-1000 spheres", random_packing(1000, 3, seed=1), 4 if args.quick else 6,
-              list(curvature_schedule(2.0, 5.0, 0.25, +1)))]
-else:
-    CASES = [
-        # name, packing, voxels per radius, curvatures (1/radius)
-        ("3D, 100 spheres", random_packing(100, 3, seed=1), 5 if args.quick else 10, [3.0, 4.0, 4.5, 5.0]),
-        ("2D, 300 disks", open_disk_packing(), 6 if args.quick else 8, [3.0, 4.0, 5.0, 6.0]),
-    ]
-
-
-print(f"{'case':<18} {'start':<7} {'C':>5} {'Sw':>6} {'steps':>7} {'wall s':>7} {'levelset':>8} "
-      f"{'reinit':>7} {'connect':>7} {'ns/update':>9} {'peak MiB':>8} {'B/node':>6}  converged")
-for name, packing, voxels, schedule in CASES:
-    if args.only and not name.startswith(args.only):
-        continue
-    totals = {}
-    for start in (True, False) if args.compare else (True,):
-        solver, totals[start] = run(name, packing, voxels, schedule, start)
-    print(f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule "
-          f"{totals[True]:.1f} s", flush=True)
-    threads = numba.config.NUMBA_NUM_THREADS
-    if threads > 1:
-        seconds, band = time_step_seconds(solver, schedule[-1], (1, threads))
-        print(f"{name}: time step on {band:,} band nodes: {1e3 * seconds[1]:.1f} ms on 1 thread, "
-              f"{1e3 * seconds[threads]:.1f} ms on {threads}; ratio {seconds[1] / seconds[threads]:.2f}", flush=True)
-    if args.compare:
-        print(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
-              f"ratio {totals[False] / totals[True]:.2f}", flush=True)
+if __name__ == "__main__":
+    main()
