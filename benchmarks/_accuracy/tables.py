@@ -40,7 +40,8 @@ def _setting_columns(vpr_width):
 _ENTRY_COLUMNS = [Column("entry C", 9, entry_text), Column("entry err %", 11, lambda r: pct(r["entry_err"])),
                   Column("read err %", 10, lambda r: pct(r["read_err"])),
                   Column("mid err %", 9, lambda r: pct(r["mid_err"]))]
-_COST_COLUMNS = [Column("wall s", 7, lambda r: f"{r['wall_s']:.1f}"), Column("steps", 7, lambda r: f"{r['time_steps']}"),
+_COST_COLUMNS = [Column("wall s", 7, lambda r: f"{r['wall_s']:.1f}"),
+                 Column("steps", 7, lambda r: f"{r['time_steps']}"),
                  Column("C-steps", 7, lambda r: f"{r['curvature_steps']}"),
                  Column("peak MB", 7, lambda r: f"{r['peak_MB']:.1f}"),
                  Column("unconv", 6, lambda r: f"{r['unconverged']}")]
