@@ -43,9 +43,9 @@ class SolverSettings:
     max_time_steps : int or None
         Time steps allowed at one curvature before the step is reported as not
         converged.  None (default): 300 voxels_per_radius^2, since the explicit
-        step scales with the spacing squared; every converged step measured by
-        ``benchmarks/accuracy_cost.py`` took fewer than 164 voxels_per_radius^2
-        (291 at cfl 0.5).
+        step scales with the spacing squared; well above what the converged
+        steps of ``benchmarks/accuracy_cost.py`` take (its
+        ``max_steps_per_vpr2`` column).
     trapping : bool
         Water cut off from the outlet stays water, and gas cut off from the
         inlet stays gas.  Off: both are free to drain or vanish.
