@@ -26,10 +26,11 @@ final Sw
 interface area
     Gas/water interface area (2D: length per unit depth) at percolation.
 branches
-    Tips of the skeleton (medial axis) of the inlet-connected gas at
-    percolation, the planes next to the inlet left out: one straight channel
-    has one tip, a ramified, branching gas many.  Junctions are the clusters
-    of skeleton nodes with three or more neighbours.
+    Tips of the skeleton (``lsmpqs.patterns``) of the inlet-connected gas
+    at percolation, the planes next to the inlet left out
+    (``SKELETON_SKIP``): one straight channel has one tip, a ramified,
+    branching gas many.  Junctions are the clusters of skeleton nodes with
+    three or more neighbours.
 gas volume
     Volume of the inlet-connected gas at percolation (the body the skeleton
     is taken from).
@@ -39,15 +40,10 @@ specific interface area, branch density
     earlier, so at percolation their gas is larger, and a larger body has
     more area and more tips whatever its shape; a channel has little area
     and few tips for its volume, a ramified gas of thin branches much.
-pathways
-    Separate pieces of inlet-connected gas in a node plane (2D: a line)
-    across the flow: how many channels the gas advances in.
 openings
-    Pairs of grains that were neighbours in the original packing and that
-    the grain moves have pushed at least one grid spacing further apart
-    (a gap the grid resolves), with gas at their midpoint, at percolation
-    (or after any step, to follow a crack's growth): the gaps the gas
-    opened (the report's fracture-like openings, Fig. 9).
+    The openings (``lsmpqs.patterns``) of the inlet-connected gas at
+    percolation (or after any step, to follow a crack's growth): the gaps
+    the gas opened (the report's fracture-like openings, Fig. 9).
 crack plane
     For one orientation of a crystal's planes (a normal), the gap between
     two consecutive planes of centres that the most openings cross: gas
@@ -60,11 +56,9 @@ import os
 import time
 
 import numpy as np
-from scipy import ndimage
-from scipy.spatial import cKDTree
 
-from lsmpqs import plot
-from lsmpqs.connectivity import face_mask, gas_connected_to_inlet
+from lsmpqs import patterns, plot
+from lsmpqs.connectivity import face_mask, gas_connected_to_inlet, parse_face
 from lsmpqs.grid import Grid
 from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
 from lsmpqs.io import RunFileError
@@ -74,9 +68,9 @@ from lsmpqs.results import Results
 from lsmpqs.scene import Scene
 from lsmpqs.run import drain
 
-ENTRY_DRAINED = 0.05   # entry curvature: first C at which Sw has fallen this much below the first step's
-INLET = (0, -1)        # every case drains from x- to x+
-SKELETON_SKIP = 2      # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
+ENTRY_DRAINED = 0.05      # entry curvature: first C at which Sw has fallen this much below the first step's
+SKELETON_SKIP = 2         # node planes next to the inlet left out of the skeleton (the reservoir's gas sheet)
+SKELETON_METHOD = "lee"   # Lee's thinning in 2D as in 3D (scikit-image's 2D default is Zhang's)
 
 
 @dataclass
@@ -95,6 +89,7 @@ class Run:
     centres: np.ndarray            # (steps, N, d) at the end of each step
     packing: Packing               # the packing at the start
     grid: Grid
+    source: np.ndarray             # the nodes gas enters by: the run's inlet face
     wall_seconds: float = np.nan
     reference: float = None        # Sw of the first equilibration on the original packing (module doc)
     branches: int = None
@@ -182,7 +177,12 @@ class Run:
 
     def gas(self, index):
         """Gas connected to the inlet after step ``index``."""
-        return inlet_gas(self.snapshot(index) < 0)
+        return gas_connected_to_inlet(self.snapshot(index) < 0, self.source)
+
+    def openings(self, index=None):
+        """The openings (``lsmpqs.patterns``) after step ``index``, by default ``shown_index``: (n, 2) grain indices."""
+        index = self.shown_index if index is None else index
+        return patterns.openings(self.packing.centres, self.centres[index], self.gas(index), self.grid)
 
 
 def read_run(path, label, k0=None, wall_seconds=None):
@@ -192,13 +192,14 @@ def read_run(path, label, k0=None, wall_seconds=None):
     (equilibrations, forces, grain moves).
     """
     results = Results.read(path)
-    steps = results.steps
+    steps, grid = results.steps, results.grid
     if wall_seconds is None:
         wall_seconds = float(sum(steps[name].sum() for name in ("wall_seconds", "forces_seconds", "motion_seconds")))
+    inlet = parse_face(results.attributes["inlet"], grid.dim)
     return Run(label=label, k0=k0, path=path, curvature=results.curvature, saturation=results.water_saturation,
                percolated=results.percolated, area=results.interface_area, converged=results.converged,
-               moved=steps["moved"], centres=steps["centres"], packing=results.packing, grid=results.grid,
-               wall_seconds=wall_seconds)
+               moved=steps["moved"], centres=steps["centres"], packing=results.packing, grid=grid,
+               source=face_mask(grid.shape, inlet), wall_seconds=wall_seconds)
 
 
 def rcp_time_step_cap(voxels_per_radius):
@@ -267,66 +268,13 @@ def drain_fixed_and_movable(packing, schedule, voxels_per_radius, out, k0s, rigi
     return runs
 
 
-# --- measures of the gas's shape -----------------------------------------------------------
-
-def inlet_gas(gas):
-    """The gas nodes connected to the cases' inlet face, as the solver connects gas."""
-    return gas_connected_to_inlet(gas, face_mask(gas.shape, INLET))
-
-
-def skeleton_counts(gas, skip=SKELETON_SKIP):
-    """(tips, junctions) of the skeleton of ``gas`` (bool, inlet-connected) beyond ``skip`` inlet planes."""
-    from skimage.morphology import skeletonize
-
-    body = gas.copy()
-    body[:skip] = False
-    if not body.any():
-        return 0, 0
-    # Lee's thinning in 2D and 3D (skeletonize_3d until scikit-image 0.25 removed it; the 2D default is Zhang's)
-    skeleton = skeletonize(body.astype(np.uint8), method="lee") > 0
-    kernel = np.ones((3,) * gas.ndim)
-    neighbours = ndimage.convolve(skeleton.astype(int), kernel, mode="constant") - 1
-    tips = skeleton & (neighbours == 1)
-    tips[:skip + 1] = False          # where the skeleton was cut off from the inlet's gas
-    junctions, count = ndimage.label(skeleton & (neighbours >= 3), structure=kernel)
-    return int(tips.sum()), int(count)
-
-
-def pathways(gas, index):
-    """Separate pieces of ``gas`` in node plane ``index`` along x (2D: a node line)."""
-    _, count = ndimage.label(gas[index])
-    return int(count)
-
-
-def openings(run, index=None):
-    """Openings (module doc) after step ``index``: (n, 2) grain indices.
-
-    The default step is percolation, or the last step if the gas never
-    spans.  Neighbours are the pairs of the original packing whose centres
-    lie within 1.1 times its median nearest-neighbour distance: in a
-    crystal, its nearest neighbours and a defect's (next-nearest ones in
-    hcp lie 1.41 times as far).
-    """
-    index = run.shown_index if index is None else index
-    start = run.packing.centres
-    tree = cKDTree(start)
-    nearest = np.median(tree.query(start, k=2)[0][:, 1])
-    pairs = np.array(sorted(tree.query_pairs(1.1 * nearest)), dtype=int).reshape(-1, 2)
-    now = run.centres[index]
-    growth = (np.linalg.norm(now[pairs[:, 0]] - now[pairs[:, 1]], axis=1)
-              - np.linalg.norm(start[pairs[:, 0]] - start[pairs[:, 1]], axis=1))
-    gas = run.gas(index)
-    midpoints = (now[pairs[:, 0]] + now[pairs[:, 1]]) / 2
-    nodes = np.round(run.grid.to_voxel(midpoints)).astype(int)
-    nodes = np.clip(nodes, 0, np.array(gas.shape) - 1)
-    return pairs[(growth >= run.grid.spacing) & gas[tuple(nodes.T)]]
-
+# --- crack planes ---------------------------------------------------------------------------
 
 def crack_plane(centres, opened, normal):
     """The crack plane (module doc) for planes normal to ``normal``: (position along it, openings crossing it).
 
-    ``centres`` are the original packing's, ``opened`` the pairs from
-    ``openings``; the planes of centres are the distinct positions of the
+    ``centres`` are the original packing's, ``opened`` the pairs of
+    ``Run.openings``; the planes of centres are the distinct positions of the
     centres along the unit normal (to 1e-6).
     """
     normal = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
@@ -347,7 +295,7 @@ def crack_planes(run, plane_normals, index=None):
 
     Returns the openings and {name: (position, crossing)}, ordered as ``plane_normals``.
     """
-    opened = openings(run, index)
+    opened = run.openings(index)
     return opened, {name: crack_plane(run.packing.centres, opened, normal) for name, normal in plane_normals.items()}
 
 
@@ -391,9 +339,9 @@ def fracture_finding(movable, plane_normals):
 def add_shape_measures(runs):
     """Skeleton tips, junctions and gas volume at percolation (or the last step) for each run."""
     for run in runs:
-        gas = run.gas(run.shown_index)
-        run.branches, run.junctions = skeleton_counts(gas)
-        run.gas_volume = float(gas.sum()) * run.grid.spacing ** run.grid.dim
+        gas = run.snapshot(run.shown_index) < 0
+        pattern = patterns.gas_pattern(gas, run.source, run.grid.spacing, skip=SKELETON_SKIP, method=SKELETON_METHOD)
+        run.branches, run.junctions, run.gas_volume = pattern.branches, pattern.junctions, pattern.volume
 
 
 # --- report ----------------------------------------------------------------------------------
@@ -617,7 +565,7 @@ def plot_configurations(runs, path, section_axis=2):
             if r.grid.dim == 2:
                 gas = phi < 0
                 plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved,
-                                       trapped=gas & ~inlet_gas(gas))
+                                       trapped=gas & ~gas_connected_to_inlet(gas, r.source))
             else:
                 plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved)
     fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1))

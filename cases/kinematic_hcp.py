@@ -12,7 +12,7 @@ run (0.25 radii at the default 8 voxels per radius).
 Besides the three findings every case checks, the report's finding for
 this packing (Fig. 9): fracture-like openings oriented by the ordering.
 An opening is a pair of neighbours the gas pushed at least a grid spacing
-apart, with gas between them (``_compare.openings``); a fracture along
+apart, with gas between them (``lsmpqs.patterns.openings``); a fracture along
 the ordering puts most of them across one gap between two planes of
 centres of the crystal, for one of its plane orientations (the
 close-packed layers; the planes through each of the three row

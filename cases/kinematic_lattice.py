@@ -26,6 +26,7 @@ from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
 from lsmpqs.generators import triangular_lattice  # noqa: E402
+from lsmpqs.patterns import pathways  # noqa: E402
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_lattice", help="folder for run files and figures")
@@ -70,7 +71,7 @@ column_step = 2.0 * (1.0 + half_gap) * np.sqrt(3.0) / 2.0
 line = int(round(1.5 * column_step / fixed.grid.spacing))
 for r in runs:
     shown = [0, r.mid_index, r.shown_index]
-    counts = [_compare.pathways(r.gas(i), line) for i in shown]
+    counts = [pathways(r.gas(i), line) for i in shown]
     r.extra["pathways"] = dict(zip(("first", "mid", "percolation"), counts))
     print(f"{r.label}: gas pathways between columns 1 and 2 at C = "
           + ", ".join(f"{r.curvature[i]:.2f}: {n}" for i, n in zip(shown, counts)))
@@ -91,7 +92,7 @@ for r in movable:
         continue
     y = r.grid.axis_coordinates(1)[r.gas(first)[line]]
     near = np.abs(y - packing.centres[defect, 1]).max() <= 2.0 * (1.0 + half_gap) * 1.5
-    pieces = _compare.pathways(r.gas(first), line)
+    pieces = pathways(r.gas(first), line)
     findings.append(_compare.Finding(
         f"k0 = {r.k0:g}: movable grains open pathways from the defect M",
         bool(near) and r.percolation is not None,

@@ -1,13 +1,31 @@
-"""The shape of the invading gas: how far it reaches, how much there is, how it branches.
+"""The shape of the invading gas: how far it reaches, how much there is, how it branches, where it opened.
 
-These are the measures the coupled cases compare between fixed and movable
-grains: capillary invasion spreads as a ramified cluster, fracturing opens a
-few long channels.
+These are the measures the cases compare between fixed and movable grains:
+capillary invasion spreads as a ramified cluster, fracturing opens a few
+long channels.  The functions take plain arrays: a bool gas field, the
+source nodes the gas enters by (the inlet face and/or an injection region,
+``PQSSolver.source_nodes``), grain centres.
+
+skeleton
+    The medial axis of a body of gas, thinned to lines one node wide
+    (scikit-image's ``skeletonize``).  Its tips are the skeleton nodes with
+    one neighbour (through faces, edges or corners): one straight channel
+    has one or two, a ramified, branching gas many.  Its junctions are the
+    clusters of skeleton nodes with three or more neighbours.
+pathways
+    Separate pieces of gas in one node plane across the flow: how many
+    channels the gas advances in.
+openings
+    Pairs of grains that were neighbours at the start and that the grain
+    moves have pushed at least one grid spacing further apart (a gap the
+    grid resolves), with gas at their midpoint: the gaps the gas opened.
 """
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 from skimage import morphology
 
 from .connectivity import gas_connected_to_inlet
@@ -25,8 +43,10 @@ class GasPattern:
     volume : float
         Area (2D) or volume (3D) of the connected gas.
     branches : int
-        Tips of the connected gas's skeleton (end points, one neighbour):
-        1-2 for a single channel, more for a branching or ramified cluster.
+        Tips of the connected gas's skeleton (module doc): 1-2 for a single
+        channel, more for a branching or ramified cluster.
+    junctions : int
+        Junctions of the connected gas's skeleton (module doc).
     trapped_volume : float
         Gas not connected to the source (cut off, e.g. by moving grains).
     """
@@ -34,26 +54,108 @@ class GasPattern:
     reach: float
     volume: float
     branches: int
+    junctions: int
     trapped_volume: float
 
 
-def gas_pattern(gas, source, spacing):
-    """Measure ``gas`` (bool array) against the ``source`` nodes (bool array) at grid ``spacing``."""
+def gas_pattern(gas, source, spacing, skip=0, method=None):
+    """Measure ``gas`` (bool array) against the ``source`` nodes (bool array) at grid ``spacing``.
+
+    ``skip`` and ``method`` choose how the skeleton is taken, as for
+    ``skeleton_counts``; the defaults take it of the whole connected gas.
+    """
     connected = gas_connected_to_inlet(gas, source)
     cell = spacing ** gas.ndim
+    trapped_volume = float((gas & ~connected).sum()) * cell
     if not connected.any():
-        return GasPattern(0.0, 0.0, 0, float(gas.sum()) * cell)
+        return GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0, trapped_volume=trapped_volume)
     distance = ndimage.distance_transform_edt(~source, sampling=spacing)
+    skeleton = skeleton_counts(connected, source, skip, method)
     return GasPattern(reach=float(distance[connected].max()), volume=float(connected.sum()) * cell,
-                      branches=skeleton_tips(connected), trapped_volume=float((gas & ~connected).sum()) * cell)
+                      branches=skeleton.tips, junctions=skeleton.junctions, trapped_volume=trapped_volume)
 
 
-def skeleton_tips(region):
-    """Number of end points of the skeleton of a bool region (2D or 3D)."""
-    if region.ndim == 2:
-        skeleton = morphology.skeletonize(region)
-    else:  # scikit-image < 0.20 has a separate 3D skeletonisation
-        skeleton = getattr(morphology, "skeletonize_3d", morphology.skeletonize)(region) > 0
-    neighbours = ndimage.convolve(skeleton.astype(np.int32), np.ones((3,) * region.ndim, dtype=np.int32),
-                                  mode="constant") - 1
-    return int(np.sum(skeleton & (neighbours == 1)))
+class SkeletonCounts(NamedTuple):
+    """Tips and junctions of a skeleton (module doc)."""
+
+    tips: int
+    junctions: int
+
+
+def skeleton_counts(region, source=None, skip=0, method=None):
+    """Tips and junctions of the skeleton (module doc) of ``region``.
+
+    Parameters
+    ----------
+    region : ndarray of bool, 2D or 3D
+        The body of gas, usually the gas connected to ``source``.
+    source : ndarray of bool, optional
+        The source nodes; needed only with ``skip``.
+    skip : int, optional
+        Nodes closer than ``skip`` grid spacings to ``source`` are left out
+        before thinning, and tips within ``skip`` spacings of it are not
+        counted: there the cut, not the gas, ended the skeleton.  Along an
+        inlet face this leaves out the sheet of gas the reservoir lays on
+        it, whose skeleton would count tips of its own.  Default 0: the
+        whole region, every tip.
+    method : {None, 'lee'}, optional
+        The thinning, as for scikit-image's ``skeletonize``: None for its
+        default (Zhang's in 2D, Lee's in 3D), 'lee' for Lee's in both.
+
+    Returns
+    -------
+    SkeletonCounts
+        ``tips`` and ``junctions``, both int.
+    """
+    body = region.copy()
+    if skip:
+        if source is None:
+            raise ValueError("skip counts grid spacings from the source nodes: give source")
+        from_source = ndimage.distance_transform_edt(~source)
+        body &= from_source >= skip
+    if not body.any():
+        return SkeletonCounts(0, 0)
+    skeleton = morphology.skeletonize(body, method=method) > 0
+    kernel = np.ones((3,) * region.ndim, dtype=np.int32)
+    neighbours = ndimage.convolve(skeleton.astype(np.int32), kernel, mode="constant") - 1
+    tips = skeleton & (neighbours == 1)
+    if skip:
+        tips &= from_source > skip
+    _, junctions = ndimage.label(skeleton & (neighbours >= 3), structure=kernel)
+    return SkeletonCounts(int(tips.sum()), int(junctions))
+
+
+def pathways(gas, index):
+    """Separate pieces of ``gas`` (bool array) in the node plane ``index`` across the first axis (2D: a node line)."""
+    _, count = ndimage.label(gas[index])
+    return int(count)
+
+
+def openings(start, now, gas, grid):
+    """Openings (module doc) of grains that moved from ``start`` to ``now``: (n, 2) grain indices.
+
+    Parameters
+    ----------
+    start, now : ndarray, shape (N, d)
+        Grain centres at the start and after the grain moves.
+    gas : ndarray of bool
+        The gas after the grain moves (the cases take the gas connected to
+        the source), on ``grid``.
+    grid : lsmpqs.grid.Grid
+
+    Notes
+    -----
+    Neighbours are the pairs whose centres at the start lie within 1.1
+    times the median nearest-neighbour distance: in a crystal, its nearest
+    neighbours and a defect's (next-nearest ones in hcp lie 1.41 times as
+    far).  The gas at a midpoint is that of its nearest node.
+    """
+    tree = cKDTree(start)
+    nearest = np.median(tree.query(start, k=2)[0][:, 1])
+    pairs = np.array(sorted(tree.query_pairs(1.1 * nearest)), dtype=int).reshape(-1, 2)
+    growth = (np.linalg.norm(now[pairs[:, 0]] - now[pairs[:, 1]], axis=1)
+              - np.linalg.norm(start[pairs[:, 0]] - start[pairs[:, 1]], axis=1))
+    midpoints = (now[pairs[:, 0]] + now[pairs[:, 1]]) / 2
+    nodes = np.round(grid.to_voxel(midpoints)).astype(int)
+    nodes = np.clip(nodes, 0, np.array(gas.shape) - 1)
+    return pairs[(growth >= grid.spacing) & gas[tuple(nodes.T)]]

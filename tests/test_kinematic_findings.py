@@ -33,8 +33,6 @@ import pytest
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases"))
 import _compare  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
-from lsmpqs.grid import Grid  # noqa: E402
-from lsmpqs.packing import Packing  # noqa: E402
 from lsmpqs.generators import (HCP_PLANE_NORMALS, cross_section, hcp_packing, random_close_packing,  # noqa: E402
                                remove_near, triangular_lattice)
 
@@ -246,7 +244,7 @@ def test_crack_growth_has_a_row_per_step_and_at_percolation_what_the_finding_jud
     assert [row[0] for row in growth] == movable.curvature.tolist()
     curvature, total, name, position, crossing = growth[movable.percolation_index]
     measured = _compare.fracture_finding(movable, HCP_PLANE_NORMALS).measured
-    assert total == len(_compare.openings(movable)) and f"{total} openings at percolation" in measured
+    assert total == len(movable.openings()) and f"{total} openings at percolation" in measured
     assert f"{name} at {position:.3f}, is crossed by {crossing};" in measured
     assert all(0 <= row[4] <= row[1] for row in growth)
 
@@ -265,22 +263,6 @@ def test_crack_plane_finds_the_gap_a_crack_opens_and_not_a_diffuse_loosening():
     assert _compare.crack_plane(centres, crack[:0], (1, 0, 0)) == (None, 0)
 
 
-def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_them():
-    # four disks in a row 2.2 apart; the last two move +0.5 along x: only the pair (1, 2) opens
-    start = np.array([[1.0, 1.0], [3.2, 1.0], [5.4, 1.0], [7.6, 1.0]])
-    moved = start + np.array([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]])
-    grid = Grid((90, 21), 0.1, (0.0, 0.0))
-    packing = Packing(start, np.ones(4), [[0.0, 0.0], [8.6, 2.0]])
-    run = _compare.Run(label="test", k0=0.1, path="", curvature=np.array([4.0]), saturation=np.array([0.5]),
-                       percolated=np.array([True]), area=np.array([1.0]), converged=np.array([True]),
-                       moved=np.array([2]), centres=moved[None], packing=packing, grid=grid)
-    for gas, expected in ((np.ones(grid.shape, bool), [[1, 2]]), (np.zeros(grid.shape, bool), [])):
-        run.gas = lambda index, gas=gas: gas
-        assert _compare.openings(run).tolist() == expected
-    run.centres = (start + np.array([[0.0, 0.0], [0.0, 0.0], [0.09, 0.0], [0.09, 0.0]]))[None]
-    assert _compare.openings(run).tolist() == []          # 0.09 < one grid spacing: not resolved
-
-
 def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(capsys):
     # the rule the cases' --seeds apply: 2 of 3 samples reproduce a finding, 1 of 3 or a tie do not
     def findings(*holds):
@@ -290,14 +272,3 @@ def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(
     assert _compare.print_ensemble_findings(three, ["a", "b", "c"]) == 2
     assert _compare.print_ensemble_findings(three[:2], ["a", "b"]) == 2   # finding 0 in 2 of 2, finding 1 a tie
     assert "[REPRODUCED in 2 of 3] finding 0" in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("dim, tips", [(2, 4), (3, 6)])
-def test_skeleton_of_a_cross_of_thick_arms_has_a_tip_per_arm_and_one_junction(dim, tips):
-    # arms three nodes thick along every axis, clear of the inlet planes the count leaves out
-    body = np.zeros((21,) * dim, dtype=bool)
-    for axis in range(dim):
-        arm = [slice(9, 12)] * dim
-        arm[axis] = slice(5, 17)
-        body[tuple(arm)] = True
-    assert _compare.skeleton_counts(body) == (tips, 1)

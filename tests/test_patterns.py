@@ -1,0 +1,62 @@
+"""The measures of a gas pattern (``lsmpqs.patterns``) on small bodies of gas drawn node by node."""
+import numpy as np
+import pytest
+
+from lsmpqs.connectivity import face_mask
+from lsmpqs.grid import Grid
+from lsmpqs.patterns import GasPattern, gas_pattern, openings, skeleton_counts
+
+INLET = (0, -1)   # the face x-
+
+
+@pytest.mark.parametrize("method", [None, "lee"])
+@pytest.mark.parametrize("dim, tips", [(2, 4), (3, 6)])
+def test_skeleton_of_a_cross_of_thick_arms_has_a_tip_per_arm_and_one_junction(dim, tips, method):
+    # arms three nodes thick along every axis
+    body = np.zeros((21,) * dim, dtype=bool)
+    for axis in range(dim):
+        arm = [slice(9, 12)] * dim
+        arm[axis] = slice(5, 17)
+        body[tuple(arm)] = True
+    assert skeleton_counts(body, method=method) == (tips, 1)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_skip_leaves_the_gas_sheet_along_the_inlet_face_out_of_the_skeleton(dim):
+    # a channel three nodes thick from the inlet face, and a sheet of gas two nodes deep along the face
+    channel = np.zeros((18,) + (21,) * (dim - 1), dtype=bool)
+    channel[(slice(0, 15),) + (slice(9, 12),) * (dim - 1)] = True
+    sheet = np.zeros_like(channel)
+    sheet[:2] = True
+    source = face_mask(channel.shape, INLET)
+    assert skeleton_counts(sheet | channel, source, skip=2, method="lee") == \
+        skeleton_counts(channel, source, skip=2, method="lee")
+    with pytest.raises(ValueError, match="give source"):
+        skeleton_counts(channel, skip=2)
+
+
+def test_gas_pattern_measures_the_connected_gas_and_the_gas_cut_off():
+    # a channel 12 nodes long from the inlet face, and 4 nodes of gas apart from it; grid spacing 0.5
+    channel = np.zeros((16, 9), dtype=bool)
+    channel[0:12, 3:6] = True
+    cut_off = np.zeros_like(channel)
+    cut_off[14:16, 7:9] = True
+    source = face_mask(channel.shape, INLET)
+    pattern = gas_pattern(channel | cut_off, source, 0.5)
+    assert pattern.reach == 11 * 0.5
+    assert pattern.volume == 36 * 0.25 and pattern.trapped_volume == 4 * 0.25
+    assert (pattern.branches, pattern.junctions) == skeleton_counts(channel)
+    assert gas_pattern(cut_off, source, 0.5) == GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0,
+                                                           trapped_volume=1.0)
+
+
+def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_them():
+    # four disks in a row 2.2 apart; the last two move +0.5 along x: only the pair (1, 2) opens
+    start = np.array([[1.0, 1.0], [3.2, 1.0], [5.4, 1.0], [7.6, 1.0]])
+    moved = start + np.array([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.5, 0.0]])
+    grid = Grid((90, 21), 0.1, (0.0, 0.0))
+    gas, water = np.ones(grid.shape, bool), np.zeros(grid.shape, bool)
+    assert openings(start, moved, gas, grid).tolist() == [[1, 2]]
+    assert openings(start, moved, water, grid).tolist() == []
+    barely = start + np.array([[0.0, 0.0], [0.0, 0.0], [0.09, 0.0], [0.09, 0.0]])
+    assert openings(start, barely, gas, grid).tolist() == []          # 0.09 < one grid spacing: not resolved
