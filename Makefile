@@ -30,8 +30,8 @@ demo: setup
 # the suite under Debian's python (YADE tests in subprocesses), then the solver tests under
 # the PyPI releases (own numba cache). Of the kinematic case findings, pure lsmpqs physics already
 # run under Debian's python and tens of minutes under the venv, the venv runs only the tests of
-# cases/_compare's crack plane and ensemble (under a second), which call the library APIs the
-# cases use. Both always run; fails if either fails.
+# the cases' crack planes and ensembles (cases/_cracks, cases/_ensemble: under a second), which
+# call the library APIs the cases use. Both always run; fails if either fails.
 FINDINGS_IN_VENV := crack_plane or ensemble
 test: setup-venv
 	rc=0; \

@@ -28,7 +28,9 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "cases"))
-import _compare  # noqa: E402
+from _findings import common_findings  # noqa: E402
+from _runs import drain_fixed_and_movable  # noqa: E402
+from _setup import rcp_time_step_cap  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule, plot  # noqa: E402
 from lsmpqs.generators import random_close_packing  # noqa: E402
 
@@ -60,15 +62,15 @@ def mean_of(group, name, digits):
 
 rows = []
 for voxels in sorted(args.voxels_per_radius):
-    settings = SolverSettings(max_time_steps=_compare.rcp_time_step_cap(voxels))
+    settings = SolverSettings(max_time_steps=rcp_time_step_cap(voxels))
     resolved = voxels  # 1/spacing in unit radii: the largest curvature the grid holds
     for seed in args.seeds:
         out = os.path.join(args.out, f"vpr_{voxels:g}", f"seed_{seed}")
         print(f"\n=== {voxels:g} voxels per radius, seed {seed}: {out}", flush=True)
         packing = random_close_packing(SIDE, 3, solid_fraction=SOLID_FRACTION, seed=seed)
-        fixed, movable = _compare.drain_fixed_and_movable(packing, SCHEDULE, voxels, out, [K0], RIGID_FRACTION,
-                                                          settings=settings, reuse=args.reuse)
-        held = [f.holds for f in _compare.common_findings(fixed, movable)]
+        fixed, movable = drain_fixed_and_movable(packing, SCHEDULE, voxels, out, [K0], RIGID_FRACTION,
+                                                 settings=settings, reuse=args.reuse)
+        held = [f.holds for f in common_findings(fixed, movable)]
         rows.append(dict(
             voxels_per_radius=voxels, seed=seed,
             entry_fixed=fixed.entry, entry_movable=movable.entry,

@@ -17,7 +17,7 @@ the ordering puts most of them across one gap between two planes of
 centres of the crystal, for one of its plane orientations (the
 close-packed layers; the planes through each of the three row
 directions), where a diffuse loosening spreads them over several
-(``_compare.crack_plane``).  The gas skeleton's tips are printed, not
+(``_cracks.crack_plane``).  The gas skeleton's tips are printed, not
 checked: the report gives channels for the random pack, not the crystal,
 whose fixed grains drain nearly all at once, so that at percolation their
 gas is the lattice's whole pore space.
@@ -56,7 +56,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _compare  # noqa: E402
+from _cracks import crack_growth, fracture_finding, plot_crack_growth  # noqa: E402
+from _findings import common_findings, print_findings  # noqa: E402
+from _options import add_vacated_space_argument  # noqa: E402
+from _report import plot_configurations, plot_curves, print_table  # noqa: E402
+from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
+from _setup import voxels_for  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -70,7 +75,7 @@ parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit
 parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbouring spheres, in radii")
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-_compare.add_vacated_space_argument(parser)
+add_vacated_space_argument(parser)
 add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
@@ -84,7 +89,7 @@ packing = hcp_packing(n_x=rows, n_y=2, n_layers=3, gap=args.gap)
 defect = int(np.argmin(packing.radii))
 os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
-spacing = packing.radii.min() / _compare.voxels_for(packing, voxels)
+spacing = packing.radii.min() / voxels_for(packing, voxels)
 k0 = args.k0_spacings * spacing
 print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defect} at "
       f"{np.round(packing.centres[defect], 3).tolist()}, radius {packing.radii[defect]:g}; grid spacing {spacing:.3g}; "
@@ -92,12 +97,12 @@ print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defe
 
 # Drainage with fixed grains, then movable grains
 settings = SolverSettings(max_time_steps=args.max_time_steps)
-runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), args.out, [k0],
-                                        args.rigid_fraction, settings=settings, reuse=args.reuse,
-                                        vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
-_compare.add_shape_measures(runs)
+runs = drain_fixed_and_movable(packing, schedule, voxels_for(packing, voxels), args.out, [k0],
+                               args.rigid_fraction, settings=settings, reuse=args.reuse,
+                               vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
+add_shape_measures(runs)
 fixed, movable = runs[0], runs[1]
-_compare.print_table(runs, "hcp with one defect sphere")
+print_table(runs, "hcp with one defect sphere")
 
 # Where the grains moved: displacement at the end, and its direction against the crystal's rows (y)
 displacement = movable.centres[-1] - packing.centres
@@ -109,21 +114,21 @@ if moved.any():
           f"{np.round(np.abs(unit).mean(axis=0), 2).tolist()}")
 
 # The report's findings: the common three, and fracture-like openings oriented by the ordering (Fig. 9)
-findings = _compare.common_findings(fixed, movable) + [_compare.fracture_finding(movable, HCP_PLANE_NORMALS)]
-_compare.print_findings(findings)
+findings = common_findings(fixed, movable) + [fracture_finding(movable, HCP_PLANE_NORMALS)]
+print_findings(findings)
 
 # How the openings grew: step by step, the gap most of them cross (a crack) and what breakthrough did to it
-growth = _compare.crack_growth(movable, HCP_PLANE_NORMALS)
+growth = crack_growth(movable, HCP_PLANE_NORMALS)
 print("\nopenings step by step (movable grains): C, openings, the most crossed gap and how many cross it")
 for curvature, total, name, position, crossing in growth:
     gap = "" if position is None else f"{name} at {position:.3f}"
     mark = "  (percolation)" if curvature == movable.percolation else ""
     print(f"  C {curvature:5.2f}  {total:3d} openings  {crossing:3d} across {gap}{mark}")
-_compare.plot_crack_growth(movable, growth, os.path.join(args.out, "openings.png"),
-                           f"hcp, k0 = {args.k0_spacings:g} grid spacings, R_f = {args.rigid_fraction:g}")
+plot_crack_growth(movable, growth, os.path.join(args.out, "openings.png"),
+                  f"hcp, k0 = {args.k0_spacings:g} grid spacings, R_f = {args.rigid_fraction:g}")
 
 # Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation
-_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "hcp with one defect, R_f = 0.8")
-_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"), section_axis=2)
+plot_curves(runs, os.path.join(args.out, "curves.png"), "hcp with one defect, R_f = 0.8")
+plot_configurations(runs, os.path.join(args.out, "configurations.png"), section_axis=2)
 print(f"run files and figures in {args.out}/ (curves.png, openings.png, configurations.png: mid-plane of the "
       "middle layer)")

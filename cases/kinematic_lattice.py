@@ -21,7 +21,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _compare  # noqa: E402
+from _findings import Finding, common_findings, print_findings  # noqa: E402
+from _options import add_vacated_space_argument  # noqa: E402
+from _report import plot_configurations, plot_curves, print_table  # noqa: E402
+from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -35,7 +38,7 @@ parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per disk
 parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0.1: 1/h = 10; smoke 0.2)")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-_compare.add_vacated_space_argument(parser)
+add_vacated_space_argument(parser)
 add_units_arguments(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
@@ -59,12 +62,12 @@ print(f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M
 
 # Drainage with fixed grains, then movable grains for each k0
 settings = SolverSettings(max_time_steps=args.max_time_steps)
-runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, args.out, args.k0, args.rigid_fraction,
-                                        settings=settings, reuse=args.reuse,
-                                        vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
-_compare.add_shape_measures(runs)
+runs = drain_fixed_and_movable(packing, schedule, voxels, args.out, args.k0, args.rigid_fraction,
+                               settings=settings, reuse=args.reuse,
+                               vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
+add_shape_measures(runs)
 fixed, movable = runs[0], runs[1:]
-_compare.print_table(runs, "triangular lattice with one offset disk")
+print_table(runs, "triangular lattice with one offset disk")
 
 # Pathways from the defect: pieces of gas on the node line half-way between columns 1 and 2
 column_step = 2.0 * (1.0 + half_gap) * np.sqrt(3.0) / 2.0
@@ -79,29 +82,29 @@ for r in runs:
 # The report's findings
 findings = []
 jump_ok = fixed.largest_drop >= 0.5 and abs(fixed.largest_drop_at - 1.0 / half_gap) <= 0.1 / half_gap
-findings.append(_compare.Finding(
+findings.append(Finding(
     "fixed grains drain in one jump near the lattice's throat curvature 1/h",
     jump_ok, f"largest Sw drop {fixed.largest_drop:.3f} at C = {fixed.largest_drop_at:.2f}; 1/h = {1 / half_gap:.3g}"))
 for r in movable:
-    findings += _compare.common_findings(fixed, r)
+    findings += common_findings(fixed, r)
     # where gas first gets past column 1: within one lattice spacing of M (along y)?
     first = next((i for i in range(len(r.curvature)) if r.gas(i)[line].any()), None)
     if first is None:
-        findings.append(_compare.Finding(f"k0 = {r.k0:g}: movable grains open pathways from the defect M",
-                                         False, "gas never got past column 1"))
+        findings.append(Finding(f"k0 = {r.k0:g}: movable grains open pathways from the defect M",
+                                False, "gas never got past column 1"))
         continue
     y = r.grid.axis_coordinates(1)[r.gas(first)[line]]
     near = np.abs(y - packing.centres[defect, 1]).max() <= 2.0 * (1.0 + half_gap) * 1.5
     pieces = pathways(r.gas(first), line)
-    findings.append(_compare.Finding(
+    findings.append(Finding(
         f"k0 = {r.k0:g}: movable grains open pathways from the defect M",
         bool(near) and r.percolation is not None,
         f"gas first passes between columns 1 and 2 at C = {r.curvature[first]:.2f}, in {pieces} pathway(s) at "
         f"y = {y.min():.2f}-{y.max():.2f} (M at y = {packing.centres[defect, 1]:.2f}); fixed grains reach that line "
         f"at C = {next((fixed.curvature[i] for i in range(len(fixed.curvature)) if fixed.gas(i)[line].any()), None)}"))
-_compare.print_findings(findings)
+print_findings(findings)
 
 # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
-_compare.plot_curves(runs, os.path.join(args.out, "curves.png"), "triangular lattice, one offset disk")
-_compare.plot_configurations(runs, os.path.join(args.out, "configurations.png"))
+plot_curves(runs, os.path.join(args.out, "curves.png"), "triangular lattice, one offset disk")
+plot_configurations(runs, os.path.join(args.out, "configurations.png"))
 print(f"run files and figures in {args.out}/ (curves.png, configurations.png)")

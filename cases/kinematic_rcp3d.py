@@ -38,7 +38,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _compare  # noqa: E402
+from _ensemble import report_ensemble  # noqa: E402
+from _findings import Finding, common_findings, print_findings  # noqa: E402
+from _options import add_seeds_argument, add_vacated_space_argument, sample_folder  # noqa: E402
+from _report import fmt, plot_configurations, plot_curves, print_table  # noqa: E402
+from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
+from _setup import rcp_time_step_cap  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -52,9 +57,9 @@ parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per radi
 parser.add_argument("--solid-fraction", type=float, default=0.6)
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4 0.8; smoke 0.3)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-_compare.add_vacated_space_argument(parser)
+add_vacated_space_argument(parser)
 add_units_arguments(parser)
-_compare.add_seeds_argument(parser, default=1)
+add_seeds_argument(parser, default=1)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int,
                     help="cap per equilibration (default 160 x voxels-per-radius^2, 4000 at 5: the time step "
@@ -65,26 +70,26 @@ args = parser.parse_args()
 def findings_of(fixed, movable):
     """The report's findings: the common three, channels instead of a ramified gas, and the trend with k0.
 
-    The gas's shape is compared per unit gas volume (_compare's module doc):
+    The gas's shape is compared per unit gas volume (``_runs``' module doc):
     movable grains percolate with more gas, and a larger body has more tips
     and area whatever its shape.
     """
     findings = []
     for r in movable:
-        findings += _compare.common_findings(fixed, r)
+        findings += common_findings(fixed, r)
         percolated = r.percolation is not None and fixed.percolation is not None
-        findings.append(_compare.Finding(
+        findings.append(Finding(
             f"k0 = {r.k0:g}: movable grains form channels (fewer gas branches per gas volume at percolation)",
             percolated and r.branch_density < fixed.branch_density,
             f"skeleton tips per volume {r.branch_density:.3f} (movable) vs {fixed.branch_density:.3f} (fixed): "
             f"tips {r.branches} vs {fixed.branches}, gas volume {r.gas_volume:.1f} vs {fixed.gas_volume:.1f}; "
             f"percolation C {r.percolation} vs {fixed.percolation}"))
-        findings.append(_compare.Finding(
+        findings.append(Finding(
             f"k0 = {r.k0:g}: smaller gas/water interface area per gas volume at percolation",
             percolated and r.specific_area_at_percolation < fixed.specific_area_at_percolation,
-            f"area per volume {_compare.fmt(r.specific_area_at_percolation)} (movable) vs "
-            f"{_compare.fmt(fixed.specific_area_at_percolation)} (fixed): area {_compare.fmt(r.area_at_percolation)} "
-            f"vs {_compare.fmt(fixed.area_at_percolation)}"))
+            f"area per volume {fmt(r.specific_area_at_percolation)} (movable) vs "
+            f"{fmt(fixed.specific_area_at_percolation)} (fixed): area {fmt(r.area_at_percolation)} "
+            f"vs {fmt(fixed.area_at_percolation)}"))
     if len(movable) > 1:
         # The report (Fig. 10): drainage occurs at lower curvatures the faster grains move, and is most
         # gradual at intermediate k0; and the issue: larger k0 makes the channels' effect stronger.  Two
@@ -95,13 +100,13 @@ def findings_of(fixed, movable):
         entries = [np.inf if r.entry is None else r.entry for r in ordered]
         percolations = [np.inf if r.percolation is None else r.percolation for r in ordered]
         specific_areas = [np.inf if r.percolation is None else r.specific_area_at_percolation for r in ordered]
-        findings.append(_compare.Finding(
+        findings.append(Finding(
             "larger k0: drainage starts and percolates at lower (or equal) C",
             bool(np.all(np.diff(entries) <= 0) and np.all(np.diff(percolations) <= 0)),
             f"k0 {k0_list}: entry C {entries}, percolation C {percolations}; (not checked) largest drop "
             + ", ".join(f"{r.largest_drop:.3f}" for r in ordered)
             + ", final Sw " + ", ".join(f"{r.final_saturation:.3f}" for r in ordered)))
-        findings.append(_compare.Finding(
+        findings.append(Finding(
             "larger k0: more compact channels (area per gas volume at percolation falls with k0)",
             bool(np.all(np.diff(specific_areas) < 0)),
             f"k0 {k0_list}: area per volume " + ", ".join(f"{a:.3f}" for a in specific_areas)
@@ -114,12 +119,12 @@ side = args.side or (5.0 if args.smoke else 7.0)
 voxels = args.voxels_per_radius or 5.0
 k0s = args.k0 or ([0.3] if args.smoke else [0.1, 0.2, 0.4, 0.8])
 schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_schedule(3.0, 11.0, 0.2, +1)
-settings = SolverSettings(max_time_steps=args.max_time_steps or _compare.rcp_time_step_cap(voxels))
+settings = SolverSettings(max_time_steps=args.max_time_steps or rcp_time_step_cap(voxels))
 spacing = 1.0 / voxels
 
 runs_by_seed, findings_by_seed = [], []
 for seed in args.seeds:
-    out = _compare.sample_folder(args.out, args.seeds, seed)
+    out = sample_folder(args.out, args.seeds, seed)
     packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
     os.makedirs(out, exist_ok=True)
     write_text(os.path.join(out, "packing.txt"), packing)
@@ -130,23 +135,23 @@ for seed in args.seeds:
           f"spacings), R_f = {args.rigid_fraction:g}")
 
     # Drainage with fixed grains, then movable grains for each k0
-    runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, args.rigid_fraction,
-                                            settings=settings, reuse=args.reuse,
-                                            vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
-    _compare.add_shape_measures(runs)
-    _compare.print_table(runs, f"3D random close pack, seed {seed}")
+    runs = drain_fixed_and_movable(packing, schedule, voxels, out, k0s, args.rigid_fraction,
+                                   settings=settings, reuse=args.reuse,
+                                   vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
+    add_shape_measures(runs)
+    print_table(runs, f"3D random close pack, seed {seed}")
     findings = findings_of(runs[0], runs[1:])
-    _compare.print_findings(findings)
+    print_findings(findings)
     runs_by_seed.append(runs)
     findings_by_seed.append(findings)
 
     # Figures: C-Sw curves; the gas in the mid-plane z = side / 2 at the first step, mid-way and at percolation
-    _compare.plot_curves(runs, os.path.join(out, "curves.png"), f"3D random close pack, R_f = 0.8, seed {seed}")
-    _compare.plot_configurations(runs, os.path.join(out, "configurations.png"), section_axis=2)
+    plot_curves(runs, os.path.join(out, "curves.png"), f"3D random close pack, R_f = 0.8, seed {seed}")
+    plot_configurations(runs, os.path.join(out, "configurations.png"), section_axis=2)
     print(f"run files and figures in {out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
 
 if len(args.seeds) == 1:
     print("one sample: its gas path decides the wetter end and the trend with k0 by a step or two; "
           "--seeds 1 2 3 4 5 drains an ensemble (20 to 50 minutes a seed on one thread)")
 else:
-    _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
+    report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")

@@ -36,7 +36,12 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import _compare  # noqa: E402
+from _ensemble import report_ensemble  # noqa: E402
+from _findings import common_findings, print_findings  # noqa: E402
+from _options import add_seeds_argument, add_vacated_space_argument, sample_folder  # noqa: E402
+from _report import plot_configurations, plot_curves, print_table  # noqa: E402
+from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
+from _setup import reaching_plane, voxels_for  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -51,9 +56,9 @@ parser.add_argument("--min-radius", type=float, default=0.4, help="smallest disk
 parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3D packing")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-_compare.add_vacated_space_argument(parser)
+add_vacated_space_argument(parser)
 add_units_arguments(parser)
-_compare.add_seeds_argument(parser, default=7)
+add_seeds_argument(parser, default=7)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
@@ -68,9 +73,9 @@ spacing = 1.0 / voxels
 runs_by_seed, findings_by_seed = [], []
 for seed in args.seeds:
     # The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
-    out = _compare.sample_folder(args.out, args.seeds, seed)
+    out = sample_folder(args.out, args.seeds, seed)
     spheres = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
-    section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
+    section = cross_section(reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=args.min_radius)
     packing, removed = remove_near(section, [0.0, side / 2.0], 3)
     os.makedirs(out, exist_ok=True)
     write_text(os.path.join(out, "packing.txt"), packing)
@@ -80,22 +85,22 @@ for seed in args.seeds:
           f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
 
     # Drainage with fixed grains, then movable grains for each k0
-    runs = _compare.drain_fixed_and_movable(packing, schedule, _compare.voxels_for(packing, voxels), out, args.k0,
-                                            args.rigid_fraction, settings=settings, reuse=args.reuse,
-                                            vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
-    _compare.add_shape_measures(runs)
-    _compare.print_table(runs, f"2D section of a random close pack, three disks removed at the inlet, seed {seed}")
+    runs = drain_fixed_and_movable(packing, schedule, voxels_for(packing, voxels), out, args.k0,
+                                   args.rigid_fraction, settings=settings, reuse=args.reuse,
+                                   vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
+    add_shape_measures(runs)
+    print_table(runs, f"2D section of a random close pack, three disks removed at the inlet, seed {seed}")
 
     # The report's findings
-    findings = [f for r in runs[1:] for f in _compare.common_findings(runs[0], r)]
-    _compare.print_findings(findings)
+    findings = [f for r in runs[1:] for f in common_findings(runs[0], r)]
+    print_findings(findings)
     runs_by_seed.append(runs)
     findings_by_seed.append(findings)
 
     # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
-    _compare.plot_curves(runs, os.path.join(out, "curves.png"), f"section of a random close pack, seed {seed}")
-    _compare.plot_configurations(runs, os.path.join(out, "configurations.png"))
+    plot_curves(runs, os.path.join(out, "curves.png"), f"section of a random close pack, seed {seed}")
+    plot_configurations(runs, os.path.join(out, "configurations.png"))
     print(f"run files and figures in {out}/ (curves.png, configurations.png)")
 
 if len(args.seeds) > 1:
-    _compare.report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "section of a random close pack")
+    report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "section of a random close pack")

@@ -43,7 +43,7 @@ PHASE_COLOURS = ((0.80, 0.80, 0.80), (0.34, 0.71, 0.91), (0.0, 0.45, 0.70), (0.9
 def demo_run(path):
     """Drain the smoke-sized 2D section with movable grains into run file ``path``."""
     sys.path.insert(0, os.path.join(REPO, "cases"))
-    import _compare
+    from _setup import reaching_plane
     from lsmpqs.grains import KinematicGrains
     from lsmpqs.kinematic import KinematicRule
     from lsmpqs.generators import cross_section, random_close_packing, remove_near
@@ -52,7 +52,7 @@ def demo_run(path):
 
     side = 10.0
     spheres = random_close_packing(side, 3, solid_fraction=0.62, seed=7)
-    section = cross_section(_compare.reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=0.4)
+    section = cross_section(reaching_plane(spheres, side / 2.0), side / 2.0, min_radius=0.4)
     packing, _ = remove_near(section, [0.0, side / 2.0], 3)
     drain(packing, curvature_schedule(2.48, 6.08, 0.4, +1), 8.0, out=path, progress=True,
           grains=KinematicGrains(rule=KinematicRule(0.1)))

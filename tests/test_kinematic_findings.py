@@ -1,7 +1,7 @@
 """The report's kinematic findings (section 3) on small versions of the cases in ``cases/kinematic_*.py``.
 
 Each test drains one packing with fixed grains and with the kinematic rule
-(``cases/_compare.py`` does the runs and defines the measures) and checks
+(``cases/_runs.py`` does the runs and defines the measures) and checks
 one behaviour the report describes:
 
 * movable grains start to drain at a lower C than fixed grains;
@@ -31,7 +31,12 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases"))
-import _compare  # noqa: E402
+from _cracks import crack_growth, crack_plane, fracture_finding  # noqa: E402
+from _ensemble import print_ensemble_findings  # noqa: E402
+from _findings import Finding, common_findings  # noqa: E402
+from _report import print_table  # noqa: E402
+from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
+from _setup import rcp_time_step_cap, reaching_plane, voxels_for  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.generators import (HCP_PLANE_NORMALS, cross_section, hcp_packing, random_close_packing,  # noqa: E402
                                remove_near, triangular_lattice)
@@ -46,11 +51,11 @@ def _drain(tmp_path_factory, name, packing, schedule, voxels, k0s, max_time_step
     out = str(tmp_path_factory.mktemp(name))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")   # unresolved narrow gaps and capped steps: measured, not asserted
-        runs = _compare.drain_fixed_and_movable(packing, schedule, voxels, out, k0s, 0.8, progress=False,
-                                                settings=SolverSettings(max_time_steps=max_time_steps),
-                                                vacated_space=vacated_space)
-    _compare.add_shape_measures(runs)
-    _compare.print_table(runs, name)
+        runs = drain_fixed_and_movable(packing, schedule, voxels, out, k0s, 0.8, progress=False,
+                                       settings=SolverSettings(max_time_steps=max_time_steps),
+                                       vacated_space=vacated_space)
+    add_shape_measures(runs)
+    print_table(runs, name)
     return runs
 
 
@@ -67,7 +72,7 @@ def rcp3d(tmp_path_factory):
     # the case's --smoke setting; on this small sample the gas's shape at percolation depends on
     # the per-step cap (at 2000 time steps, or at 4 voxels per radius, channels do not come out)
     return packing, _drain(tmp_path_factory, "rcp3d", packing, curvature_schedule(3.0, 11.0, 1.0, +1), 5,
-                           RCP3D_K0, _compare.rcp_time_step_cap(5))
+                           RCP3D_K0, rcp_time_step_cap(5))
 
 
 def test_lattice_fixed_grains_drain_in_one_jump_near_throat_curvature(lattice):
@@ -127,7 +132,7 @@ def test_lattice_larger_k0_makes_the_effect_stronger(lattice):
 
 
 def test_rcp3d_movable_grains_form_channels(rcp3d):
-    # per unit gas volume: movable grains percolate with more gas (_compare's module doc)
+    # per unit gas volume: movable grains percolate with more gas (_runs' module doc)
     _, (fixed, movable, _) = rcp3d
     assert movable.percolation is not None and fixed.percolation is not None
     assert movable.branch_density < fixed.branch_density
@@ -140,7 +145,7 @@ def test_rcp3d_movable_grains_leave_a_smaller_interface_at_percolation(rcp3d):
 
 def test_rcp3d_common_findings(rcp3d):
     _, (fixed, movable, _) = rcp3d
-    failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
+    failed = [f for f in common_findings(fixed, movable) if not f.holds]
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
 
 
@@ -159,10 +164,10 @@ def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
 def _drain_section(tmp_path_factory, vacated_space):
     # the case's --smoke setting: seed 7's section is one whose fixed grains percolate (kinematic_section.py)
     spheres = random_close_packing(10.0, 3, solid_fraction=0.62, seed=7)
-    packing, _ = remove_near(cross_section(_compare.reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
+    packing, _ = remove_near(cross_section(reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
                              [0.0, 5.0], 3)
     return packing, _drain(tmp_path_factory, f"section_{vacated_space}", packing,
-                           curvature_schedule(2.48, 12.08, 0.4, +1), _compare.voxels_for(packing, 8), (0.1,), 10000,
+                           curvature_schedule(2.48, 12.08, 0.4, +1), voxels_for(packing, 8), (0.1,), 10000,
                            vacated_space)
 
 
@@ -194,7 +199,7 @@ SECTION_NOT_WETTER = (
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
     _, (fixed, movable) = section
     assert movable.entry is not None
-    assert _compare.common_findings(fixed, movable)[0].holds
+    assert common_findings(fixed, movable)[0].holds
 
 
 @pytest.mark.xfail(reason=SECTION_NOT_GRADUAL, strict=True)
@@ -215,35 +220,35 @@ def test_section_movable_grains_end_wetter_when_vacated_space_fills_with_water(s
     # (0.181 with "touching", the xfail above), and they still start to drain earlier.
     _, (fixed, movable) = section_water
     assert movable.final_saturation > fixed.final_saturation
-    assert _compare.common_findings(fixed, movable)[0].holds
+    assert common_findings(fixed, movable)[0].holds
 
 
 @pytest.fixture(scope="module")
 def hcp(tmp_path_factory):
     packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=0.2)
-    voxels = _compare.voxels_for(packing, 6)
+    voxels = voxels_for(packing, 6)
     return packing, _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
                            (2.0 / 6.0,), 4000)
 
 
 def test_hcp_common_findings(hcp):
     _, (fixed, movable) = hcp
-    failed = [f for f in _compare.common_findings(fixed, movable) if not f.holds]
+    failed = [f for f in common_findings(fixed, movable) if not f.holds]
     assert not failed, "; ".join(f"{f.text}: {f.measured}" for f in failed)
 
 
 def test_hcp_movable_grains_open_fracture_like_gaps_along_the_crystal_planes(hcp):
     _, (_, movable) = hcp
-    finding = _compare.fracture_finding(movable, HCP_PLANE_NORMALS)
+    finding = fracture_finding(movable, HCP_PLANE_NORMALS)
     assert finding.holds, finding.measured
 
 
 def test_crack_growth_has_a_row_per_step_and_at_percolation_what_the_finding_judged(hcp):
     _, (_, movable) = hcp
-    growth = _compare.crack_growth(movable, HCP_PLANE_NORMALS)
+    growth = crack_growth(movable, HCP_PLANE_NORMALS)
     assert [row[0] for row in growth] == movable.curvature.tolist()
     curvature, total, name, position, crossing = growth[movable.percolation_index]
-    measured = _compare.fracture_finding(movable, HCP_PLANE_NORMALS).measured
+    measured = fracture_finding(movable, HCP_PLANE_NORMALS).measured
     assert total == len(movable.openings()) and f"{total} openings at percolation" in measured
     assert f"{name} at {position:.3f}, is crossed by {crossing};" in measured
     assert all(0 <= row[4] <= row[1] for row in growth)
@@ -254,21 +259,21 @@ def test_crack_plane_finds_the_gap_a_crack_opens_and_not_a_diffuse_loosening():
     centres = np.array([(x, y, z) for x in (0, 2, 4, 6) for y in (0, 2, 4) for z in (0, 2, 4)], dtype=float)
     index = {tuple(c): i for i, c in enumerate(centres)}
     crack = np.array([(index[(2, y, z)], index[(4, y, z)]) for y in (0, 2, 4) for z in (0, 2, 4)])
-    assert _compare.crack_plane(centres, crack, (1, 0, 0)) == (3.0, 9)
-    assert _compare.crack_plane(centres, crack, (0, 1, 0))[1] == 0     # bonds along x cross no y plane
+    assert crack_plane(centres, crack, (1, 0, 0)) == (3.0, 9)
+    assert crack_plane(centres, crack, (0, 1, 0))[1] == 0     # bonds along x cross no y plane
     # one bond opened across each of the three x gaps: the most crossed gap holds a third of them
     diffuse = np.array([(index[(0, 0, 0)], index[(2, 0, 0)]), (index[(2, 2, 2)], index[(4, 2, 2)]),
                         (index[(4, 4, 4)], index[(6, 4, 4)])])
-    assert _compare.crack_plane(centres, diffuse, (1, 0, 0))[1] == 1
-    assert _compare.crack_plane(centres, crack[:0], (1, 0, 0)) == (None, 0)
+    assert crack_plane(centres, diffuse, (1, 0, 0))[1] == 1
+    assert crack_plane(centres, crack[:0], (1, 0, 0)) == (None, 0)
 
 
 def test_an_ensemble_reproduces_a_finding_held_in_more_than_half_of_its_samples(capsys):
     # the rule the cases' --seeds apply: 2 of 3 samples reproduce a finding, 1 of 3 or a tie do not
     def findings(*holds):
-        return [_compare.Finding(f"finding {i}", h, "") for i, h in enumerate(holds)]
+        return [Finding(f"finding {i}", h, "") for i, h in enumerate(holds)]
 
     three = [findings(True, True, False), findings(True, False, False), findings(False, False, False)]
-    assert _compare.print_ensemble_findings(three, ["a", "b", "c"]) == 2
-    assert _compare.print_ensemble_findings(three[:2], ["a", "b"]) == 2   # finding 0 in 2 of 2, finding 1 a tie
+    assert print_ensemble_findings(three, ["a", "b", "c"]) == 2
+    assert print_ensemble_findings(three[:2], ["a", "b"]) == 2   # finding 0 in 2 of 2, finding 1 a tie
     assert "[REPRODUCED in 2 of 3] finding 0" in capsys.readouterr().out

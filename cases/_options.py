@@ -1,0 +1,23 @@
+"""The command-line options the kinematic cases share, and the folder of each sample of an ensemble (``_ensemble``)."""
+import os
+
+from lsmpqs.pqs import VACATED_SPACE
+
+
+def add_seeds_argument(parser, default):
+    """``--seeds`` (also ``--seed``): one seed, or several for an ensemble (``sample_folder``, ``_ensemble``)."""
+    parser.add_argument("--seed", "--seeds", dest="seeds", type=int, nargs="+", default=[default],
+                        help=f"packing seed (default {default}); several drain one sample each, in --out/seed_<N>, "
+                             "and add the ensemble")
+
+
+def add_vacated_space_argument(parser):
+    """``--vacated-space touching|water``: what fills the space a moved grain leaves (PQSSolver.move_grains)."""
+    parser.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
+                        help="space a grain leaves fills with the fluid that touched it there (default) or with "
+                             "water; water runs go to k0_<k0>_water.h5 beside the same fixed run")
+
+
+def sample_folder(out, seeds, seed):
+    """The folder of one sample's runs: ``out`` for a single seed, ``out/seed_<seed>`` for several."""
+    return out if len(seeds) == 1 else os.path.join(out, f"seed_{seed}")
