@@ -59,10 +59,25 @@ class GasPattern:
 
 
 def gas_pattern(gas, source, spacing, skip=0, method=None):
-    """Measure ``gas`` (bool array) against the ``source`` nodes (bool array) at grid ``spacing``.
+    """The measures of ``gas`` against the nodes it enters by.
 
-    ``skip`` and ``method`` choose how the skeleton is taken, as for
-    ``skeleton_counts``; the defaults take it of the whole connected gas.
+    Parameters
+    ----------
+    gas : ndarray of bool, 2D or 3D
+        The gas nodes.
+    source : ndarray of bool
+        The source nodes (``PQSSolver.source_nodes``); gas is connected to
+        them through shared voxel faces (``lsmpqs.connectivity``).
+    spacing : float
+        Grid spacing (packing length unit).
+    skip, method
+        How the skeleton is taken, as for ``skeleton_counts``; the defaults
+        take it of the whole connected gas with scikit-image's default
+        thinning.
+
+    Returns
+    -------
+    GasPattern
     """
     connected = gas_connected_to_inlet(gas, source)
     cell = spacing ** gas.ndim
@@ -126,7 +141,20 @@ def skeleton_counts(region, source=None, skip=0, method=None):
 
 
 def pathways(gas, index):
-    """Separate pieces of ``gas`` (bool array) in the node plane ``index`` across the first axis (2D: a node line)."""
+    """Pathways (module doc): separate pieces of ``gas`` in its node plane ``index``.
+
+    Parameters
+    ----------
+    gas : ndarray of bool, 2D or 3D
+        The gas nodes, usually those connected to the source.
+    index : int
+        The plane across the first axis (2D: a node line), the direction
+        of the flow in the cases.
+
+    Returns
+    -------
+    int
+    """
     _, count = ndimage.label(gas[index])
     return int(count)
 
