@@ -37,7 +37,7 @@ narrower than ``MIN_THROAT_SPACINGS`` = 2 node spacings is unresolved: its
 entry curvature (2/gap for a 2D throat or a slit) lies above 1/spacing, the
 largest curvature the grid holds (the curvature kernel clamps kappa there),
 so gas crosses it at 1.2-2/spacing instead, or never, depending on where the
-nodes fall (tests/test_stability.py).  Accurate entry curvatures need more:
+nodes fall (tests/test_hard_grids.py).  Accurate entry curvatures need more:
 the throat tests use 8 spacings across the gap for 2 %.
 """
 from dataclasses import dataclass
