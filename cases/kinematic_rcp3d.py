@@ -92,7 +92,7 @@ def findings_of(fixed, movable):
             f"vs {fmt(fixed.area_at_percolation)}"))
     if len(movable) > 1:
         # The report (Fig. 10): drainage occurs at lower curvatures the faster grains move, and is most
-        # gradual at intermediate k0; and the issue: larger k0 makes the channels' effect stronger.  Two
+        # gradual at intermediate k0; and the expectation that a larger k0 makes the channels' effect stronger.  Two
         # findings, so that each part shows whether it holds: the entry and percolation curvatures fall
         # with k0, and the channels get more compact (area per gas volume at percolation falls with k0)
         ordered = sorted(movable, key=lambda r: r.k0)
