@@ -166,15 +166,18 @@ def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None)
     return Results.read(out)
 
 
-def solver_at_end(run_file):
-    """A solver standing at the last completed step of ``run_file``: what resume and imbibition continue."""
+def solver_at_end(run_file, settings=None):
+    """A solver standing at the last completed step of ``run_file``: what resume and imbibition continue.
+
+    ``settings`` replaces the run's own solver settings (a case resumed with its current ones).
+    """
     attrs = run_file.attrs
     packing = run_file.packing(-1 if run_file.completed_steps else None)
     inlet = None if attrs["inlet"] == "none" else attrs["inlet"]
     saved = run_file.fields()
     try:
         solver = PQSSolver(packing, float(attrs["voxels_per_radius"]), inlet=inlet, outlet=attrs["outlet"],
-                           settings=run_file.settings(), gas_source=saved.get("gas_source"))
+                           settings=settings or run_file.settings(), gas_source=saved.get("gas_source"))
         solver.restore({name: saved[name] for name in STATE_FIELDS})
     except (ValueError, KeyError) as error:
         raise RunFileError(f"{run_file.path}: the stored run cannot be continued: {error}") from None

@@ -22,6 +22,7 @@ from lsmpqs.packing import PackingError
 from lsmpqs.patterns import gas_pattern
 from lsmpqs.pqs import PQSSolver
 from lsmpqs.results import Results
+from lsmpqs.run import solver_at_end
 from lsmpqs.step import curvature_step
 from lsmpqs.progress import Heartbeat, wanted
 
@@ -164,7 +165,7 @@ def _fixed_step(fixed, curvature):
 def _reopen(path, settings):
     """The solver and the open run file of a variant resumed from ``path``; a recorded failure is cleared."""
     run_file = RunFile.open(path)
-    solver = run_file.solver(settings)
+    solver = solver_at_end(run_file, settings)
     if FAILURE in run_file.attrs:
         del run_file.attrs[FAILURE]  # the failed step is tried again
     return solver, run_file
