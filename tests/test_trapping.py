@@ -129,16 +129,16 @@ def test_trapping_checks_skipped_on_unchanged_phases_give_the_same_run(monkeypat
     Bit for bit the same fields, locks and records as a run that labels at
     every check; and it does skip (fewer labellings), or this test could not fail.
     """
-    import lsmpqs.pqs
+    import lsmpqs.trapping
 
     calls = {"count": 0}
-    label = lsmpqs.pqs.water_connected_to_outlet
+    label = lsmpqs.trapping.water_connected_to_outlet
 
     def counted(*args):
         calls["count"] += 1
         return label(*args)
 
-    monkeypatch.setattr(lsmpqs.pqs, "water_connected_to_outlet", counted)
+    monkeypatch.setattr(lsmpqs.trapping, "water_connected_to_outlet", counted)
     results = {}
     for skipping in (True, False):
         calls["count"] = 0
