@@ -20,6 +20,7 @@ from lsmpqs import PQSSolver, SolverSettings
 from lsmpqs.pqs import BUFFER
 from lsmpqs.resolution import ResolutionWarning
 
+THROAT_VOXELS = 20  # walled_throat_2d, h = 0.2 R is 4 spacings: "at least 4 voxels across the half-gap"
 CAP = 30_000   # time steps per curvature: every converging case here needs < 8000; a stuck one fails fast
 
 

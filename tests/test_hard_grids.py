@@ -13,7 +13,7 @@ from lsmpqs.run import run_schedule
 from lsmpqs.throats import half_throat_2d, three_sphere_throat, throat_2d, walled_throat_2d
 
 from geometries import shifted
-from hard_cases import field_is_bounded, node_x, quiet_solver, settings
+from hard_cases import THROAT_VOXELS, field_is_bounded, node_x, quiet_solver, settings
 from msp import drain_until_percolation, pore_volume, water_volume
 import test_imbibition
 import test_trapping
@@ -111,7 +111,6 @@ def test_water_behind_a_touching_contact_is_trapped_for_every_shift():
         assert record.water_saturation == pytest.approx(1.0, abs=1e-9), f"shift {shift}"
 
 
-THROAT_VOXELS = 20      # h = 0.2 R is 4 spacings: "at least 4 voxels across the half-gap" (docs/solver.md)
 THROAT_SHIFTS = [(0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.37, 0.81)]
 
 

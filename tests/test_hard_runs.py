@@ -14,7 +14,7 @@ from lsmpqs.resolution import ResolutionWarning
 from lsmpqs.throats import half_throat_2d, tangent_meniscus_apex, throat_2d, walled_throat_2d
 
 from geometries import shifted
-from hard_cases import axis_apex, field_is_bounded, node_x, quiet_solver, settings
+from hard_cases import THROAT_VOXELS, axis_apex, field_is_bounded, node_x, quiet_solver, settings
 from msp import drain_until_percolation, pore_volume, water_volume
 import test_imbibition
 import test_trapping
