@@ -52,7 +52,7 @@ import time
 import numpy as np
 
 from lsmpqs import patterns
-from lsmpqs.connectivity import face_mask, gas_connected_to_inlet, parse_face
+from lsmpqs.connectivity import gas_connected_to_inlet
 from lsmpqs.grid import Grid
 from lsmpqs.outputs import GAMMA, UNIT_RADIUS_M, write_case_outputs
 from lsmpqs.io import RunFileError
@@ -188,11 +188,10 @@ def read_run(path, label, k0=None, wall_seconds=None):
     steps, grid = results.steps, results.grid
     if wall_seconds is None:
         wall_seconds = float(sum(steps[name].sum() for name in ("wall_seconds", "forces_seconds", "motion_seconds")))
-    inlet = parse_face(results.attributes["inlet"], grid.dim)
     return Run(label=label, k0=k0, path=path, curvature=results.curvature, saturation=results.water_saturation,
                percolated=results.percolated, area=results.interface_area, converged=results.converged,
                moved=steps["moved"], centres=steps["centres"], packing=results.packing, grid=grid,
-               source=face_mask(grid.shape, inlet), wall_seconds=wall_seconds)
+               source=results.source_nodes(), wall_seconds=wall_seconds)
 
 
 def run_name(k0, vacated_space="touching"):
