@@ -3,8 +3,10 @@
 For a 3D random pack of 100 spheres at 10 voxels per radius and a 2D pack of
 300 disks (and, with ``--only 3D-1000``, a 3D pack of 1000 spheres at 6
 voxels per radius from C 2 to 5 by 0.25, the size a 3D coupled case needs),
-drain through a few curvature steps and print, per step: time steps, wall
-time, its split into level-set time, reinitialisation and connectivity,
+drain with fixed grains through a few curvature steps (each a
+``lsmpqs.step.curvature_step``, as a run does) and print, per step: time
+steps, wall time of the equilibration, its split into level-set time,
+reinitialisation and connectivity, the seconds the grains' forces took,
 nanoseconds per node update (one node, one Runge-Kutta stage) and the
 process's peak resident memory so far, in MiB, and above what it held
 before the solver was built, in bytes per padded grid node.  With
@@ -40,6 +42,8 @@ from _results import RESULTS, Column, markdown_table, printed_header, printed_ro
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
 from lsmpqs.generators import random_packing  # noqa: E402
+from lsmpqs.grains import FixedGrains  # noqa: E402
+from lsmpqs.step import curvature_step  # noqa: E402
 from lsmpqs.throats import three_sphere_throat, throat_2d  # noqa: E402
 
 KERNEL_HEADING, THROATS_HEADING = "time-step kernel", "throats"
@@ -51,7 +55,8 @@ STEP_COLUMNS = [
     Column("C", 5, lambda r: f"{r['C']:.2f}"), Column("Sw", 6, lambda r: f"{r['Sw']:.3f}"),
     Column("steps", 7, lambda r: f"{r['steps']:d}"), Column("wall s", 7, lambda r: f"{r['wall']:.2f}"),
     Column("levelset", 8, lambda r: f"{r['levelset']:.2f}"), Column("reinit", 7, lambda r: f"{r['reinit']:.2f}"),
-    Column("connect", 7, lambda r: f"{r['connect']:.2f}"), Column("ns/update", 9, lambda r: f"{r['ns']:.1f}"),
+    Column("connect", 7, lambda r: f"{r['connect']:.2f}"), Column("forces", 6, lambda r: f"{r['forces']:.2f}"),
+    Column("ns/update", 9, lambda r: f"{r['ns']:.1f}"),
     Column("peak MiB", 8, lambda r: f"{r['MiB']:.0f}"), Column("B/node", 6, lambda r: f"{r['B_node']:.0f}"),
     Column(" converged", 0, lambda r: f" {r['converged']}", "<")]
 
@@ -87,7 +92,12 @@ def packing_workloads(quick):
 
 
 def run(name, packing, voxels, schedule, morphological_start, max_time_steps):
-    """Drain on ``schedule``, printing each step as it ends; returns the solver, the wall seconds and the rows."""
+    """Drain with fixed grains on ``schedule``, printing each step as it ends.
+
+    Each step is ``lsmpqs.step.curvature_step``: the equilibration, then the
+    forces on the grains.  Returns the solver, the wall seconds of the whole
+    schedule and the rows.
+    """
     settings = SolverSettings(max_time_steps=max_time_steps, morphological_start=morphological_start)
     before = peak_rss_bytes()  # the interpreter, numpy, numba's kernels
     solver = PQSSolver(packing, voxels, settings=settings)
@@ -95,11 +105,12 @@ def run(name, packing, voxels, schedule, morphological_start, max_time_steps):
     padded_nodes = np.prod(solver.layout.padded_shape)
     rows = []
     for curvature in schedule:
-        r = solver.equilibrate(curvature)
+        r, grain_step = curvature_step(solver, curvature, FixedGrains())
         rss = peak_rss_bytes()
         rows.append({"case": name, "start": "morph" if morphological_start else "march", "C": r.curvature,
                      "Sw": r.water_saturation, "steps": r.time_steps, "wall": r.wall_seconds,
                      "levelset": r.levelset_seconds, "reinit": r.reinit_seconds, "connect": r.connectivity_seconds,
+                     "forces": grain_step.forces_seconds,
                      "ns": 1e9 * r.levelset_seconds / max(r.node_updates, 1), "MiB": rss / 2 ** 20,
                      "B_node": (rss - before) / padded_nodes, "converged": r.converged})
         print(printed_row(STEP_COLUMNS, rows[-1]), flush=True)
@@ -182,11 +193,15 @@ def kernel_section():
 
 
 def drain_to_entry(packing, voxels, schedule, max_time_steps):
-    """CPU seconds, time steps and the first percolating curvature of a staircase stopped at the entry."""
+    """CPU seconds, time steps and the first percolating curvature of a staircase stopped at the entry.
+
+    Each step is ``lsmpqs.step.curvature_step`` with fixed grains, as a
+    user's run: the equilibration and the forces on the grains.
+    """
     solver = PQSSolver(packing, voxels, settings=SolverSettings(max_time_steps=max_time_steps))
     started, steps = time.process_time(), 0
     for curvature in schedule:
-        record = solver.equilibrate(curvature)
+        record = curvature_step(solver, curvature, FixedGrains())[0]
         steps += record.time_steps
         if record.percolated:
             return time.process_time() - started, steps, record.curvature

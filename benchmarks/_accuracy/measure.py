@@ -6,7 +6,10 @@ import tracemalloc
 import numpy as np
 
 from lsmpqs import PQSSolver, SolverSettings
+from lsmpqs.grains import FixedGrains
+from lsmpqs.step import curvature_step
 
+FIXED = FixedGrains()  # gamma 1, contact angle 0, both force terms
 STEP_CAP = 300          # time steps per curvature step allowed, times voxels_per_radius^2
 
 
@@ -37,23 +40,22 @@ def knob_variants(default, values):
     return out
 
 
-def drain(solver, schedule, stop_at_percolation, after_step=None):
-    """Equilibrate through ``schedule``; returns records, the state before each step, and the wall time.
+def drain(solver, schedule, stop_at_percolation):
+    """Drain with fixed grains through ``schedule``, each step by ``lsmpqs.step.curvature_step``.
 
-    Only the equilibrate calls are timed; ``after_step(solver, record)`` (forces) is not.
+    Returns the records, the forces of each step (gamma 1: in units of gamma
+    times the packing's length), the state before each step and the wall
+    time of the equilibrations (the forces are not timed).
     """
-    records, states, wall = [], [], 0.0
+    records, forces, states = [], [], []
     for curvature in schedule:
         states.append((solver.state(), solver.last_curvature))
-        tick = time.perf_counter()
-        record = solver.equilibrate(curvature)
-        wall += time.perf_counter() - tick
+        record, grain_step = curvature_step(solver, curvature, FIXED)
         records.append(record)
-        if after_step is not None:
-            after_step(solver, record)
+        forces.append(grain_step.forces)
         if stop_at_percolation and record.percolated:
             break
-    return records, states, wall
+    return records, forces, states, sum(r.wall_seconds for r in records)
 
 
 def timed_solver(packing, setting, **kwargs):

@@ -2,7 +2,6 @@
 import numpy as np
 
 from lsmpqs import Packing, curvature_schedule
-from lsmpqs.forces import grain_forces
 from lsmpqs.generators import random_packing
 
 from .measure import drain, peak_memory, relative_rms, summary, timed_solver
@@ -25,19 +24,13 @@ def run_pack(packing, setting):
     setting = setting.capped()
     solver, construction = timed_solver(packing, setting)
     schedule = curvature_schedule(PACK_SCHEDULE[0], PACK_SCHEDULE[1], setting.step, +1)
-    forces = {}
-
-    def after_step(solver, record):
-        forces[round(record.curvature, 9)] = grain_forces(solver.phi, solver.grid, solver.packing,
-                                                           record.curvature, 1.0).total
-
-    records, states, wall = drain(solver, schedule, False, after_step)
+    records, forces, states, wall = drain(solver, schedule, False)
     row = {"case": "pack3d", "vpr": setting.voxels, "scheme": setting.settings.scheme,
            "speed_tol": setting.settings.speed_tolerance, "step": setting.step,
            "narrow_band": setting.settings.narrow_band, "nodes": solver.grid.size}
     row.update(summary(records, wall, construction, setting.voxels))
     row["_curve"] = {round(r.curvature, 9): r.water_saturation for r in records}
-    row["_forces"] = forces
+    row["_forces"] = {round(r.curvature, 9): f for r, f in zip(records, forces)}
     row["peak_MB"] = peak_memory(packing, setting, states, schedule)
     return row
 

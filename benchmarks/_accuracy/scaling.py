@@ -7,7 +7,7 @@ from _results import printed_header, printed_row
 from lsmpqs import Packing, PQSSolver, SolverSettings
 from lsmpqs.generators import random_packing
 
-from .measure import Setting
+from .measure import Setting, drain
 from .tables import SCALING_COLUMNS, log
 
 CURVATURES = (3.0, 3.5, 4.0)    # the 2D pack's curvature steps
@@ -53,7 +53,7 @@ def resolution_rows(packing, resolutions):
     for voxels in resolutions:
         setting = Setting(voxels, 0.0, SolverSettings()).capped()
         solver = PQSSolver(packing, voxels, settings=setting.settings)
-        records = [solver.equilibrate(c) for c in CURVATURES]
+        records = drain(solver, CURVATURES, False)[0]
         steps = np.mean([r.time_steps for r in records])
         wall = np.mean([r.wall_seconds for r in records])
         band = np.mean([r.node_updates / (r.time_steps * setting.settings.runge_kutta) for r in records])

@@ -4,10 +4,9 @@ from dataclasses import replace
 import numpy as np
 
 from lsmpqs import PQSSolver, SolverSettings
-from lsmpqs.forces import grain_forces
 from lsmpqs.throats import haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat, throat_2d
 
-from .measure import Setting, knob_variants, relative_rms
+from .measure import Setting, drain, knob_variants, relative_rms
 from .pack import compare_pack, pack_column, run_pack
 from .tables import log
 from .throats import GAP_3D, HALF_GAP, run_throat, throat_2d_forces
@@ -51,10 +50,7 @@ def warm_up():
         settings = SolverSettings(scheme=scheme, max_time_steps=200)
         for packing, voxels, curvatures in ((throat_2d(half_gap=HALF_GAP), 4, (3.0, 6.0)),
                                             (three_sphere_throat(1.0, GAP_3D, 40 / 11), 40 / 11, (3.0, 9.0))):
-            solver = PQSSolver(packing, voxels, settings=settings)
-            for c in curvatures:
-                solver.equilibrate(c)
-            grain_forces(solver.phi, solver.grid, solver.packing, 3.0, 1.0)
+            drain(PQSSolver(packing, voxels, settings=settings), curvatures, False)
 
 
 def throat2d_rows(quick):

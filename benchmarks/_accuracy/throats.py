@@ -2,9 +2,9 @@
 import numpy as np
 
 from lsmpqs import curvature_schedule
-from lsmpqs.forces import grain_forces
+from lsmpqs.step import curvature_step
 
-from .measure import drain, peak_memory, relative_rms, summary, timed_solver
+from .measure import FIXED, drain, peak_memory, relative_rms, summary, timed_solver
 
 HALF_GAP = 0.2          # 2D throat half-gap (radius 1): entry 1/h = 5
 GAP_3D = 0.2            # 3D throat gap (radius 1)
@@ -34,7 +34,7 @@ def refine_entry(solver, records, states, resolve):
         middle = 0.5 * (low + high)
         solver.restore(state)
         solver.last_curvature = last
-        if solver.equilibrate(middle).percolated:
+        if curvature_step(solver, middle, FIXED)[0].percolated:
             high = middle
         else:
             low, state, last = middle, solver.state(), middle
@@ -59,14 +59,9 @@ def run_throat(case, packing_for, expected, start, resolve, setting, force_at=No
     setting = setting.capped()
     solver, construction = timed_solver(packing, setting)
     schedule = throat_schedule(expected, start, setting)
-    forces = {}
-
-    def after_step(solver, record):
-        if force_at is not None and abs(record.curvature - force_at) < 1e-9:
-            forces["total"] = grain_forces(solver.phi, solver.grid, solver.packing, record.curvature, 1.0).total
-            forces["percolated"] = record.percolated
-
-    records, states, wall = drain(solver, schedule, True, after_step)
+    records, step_forces, states, wall = drain(solver, schedule, True)
+    forces = {"total": f for r, f in zip(records, step_forces)
+              if force_at is not None and abs(r.curvature - force_at) < 1e-9}
     first_wet = next((r.curvature for r in records if r.percolated), None)
     dry = [r.curvature for r in records if not r.percolated]
     middle = first_wet if not dry or first_wet is None else 0.5 * (dry[-1] + first_wet)
