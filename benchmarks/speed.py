@@ -91,30 +91,29 @@ def packing_workloads(quick):
                         list(curvature_schedule(2.0, 5.0, 0.25, +1)))}
 
 
-def run(name, packing, voxels, schedule, morphological_start, max_time_steps):
-    """Drain with fixed grains on ``schedule``, printing each step as it ends.
+def run(name, packing, voxels, schedule, morphological_start, max_time_steps, step_done):
+    """Drain with fixed grains on ``schedule``, printing each step as it ends and passing its row to ``step_done``.
 
     Each step is ``lsmpqs.step.curvature_step``: the equilibration, then the
-    forces on the grains.  Returns the solver, the wall seconds of the whole
-    schedule and the rows.
+    forces on the grains.  Returns the solver and the wall seconds of the
+    whole schedule.
     """
     settings = SolverSettings(max_time_steps=max_time_steps, morphological_start=morphological_start)
     before = peak_rss_bytes()  # the interpreter, numpy, numba's kernels
     solver = PQSSolver(packing, voxels, settings=settings)
     started = time.perf_counter()
     padded_nodes = np.prod(solver.layout.padded_shape)
-    rows = []
     for curvature in schedule:
         r, grain_step = curvature_step(solver, curvature, FixedGrains())
         rss = peak_rss_bytes()
-        rows.append({"case": name, "start": "morph" if morphological_start else "march", "C": r.curvature,
-                     "Sw": r.water_saturation, "steps": r.time_steps, "wall": r.wall_seconds,
-                     "levelset": r.levelset_seconds, "reinit": r.reinit_seconds, "connect": r.connectivity_seconds,
-                     "forces": grain_step.forces_seconds,
-                     "ns": 1e9 * r.levelset_seconds / max(r.node_updates, 1), "MiB": rss / 2 ** 20,
-                     "B_node": (rss - before) / padded_nodes, "converged": r.converged})
-        print(printed_row(STEP_COLUMNS, rows[-1]), flush=True)
-    return solver, time.perf_counter() - started, rows
+        row = {"case": name, "start": "morph" if morphological_start else "march", "C": r.curvature,
+               "Sw": r.water_saturation, "steps": r.time_steps, "wall": r.wall_seconds,
+               "levelset": r.levelset_seconds, "reinit": r.reinit_seconds, "connect": r.connectivity_seconds,
+               "forces": grain_step.forces_seconds, "ns": 1e9 * r.levelset_seconds / max(r.node_updates, 1),
+               "MiB": rss / 2 ** 20, "B_node": (rss - before) / padded_nodes, "converged": r.converged}
+        print(printed_row(STEP_COLUMNS, row), flush=True)
+        step_done(row)
+    return solver, time.perf_counter() - started
 
 
 def peak_rss_bytes():
@@ -144,12 +143,24 @@ def time_step_seconds(solver, curvature, thread_counts, repeats=20):
     return seconds, band.shape[0]
 
 
-def packing_section(name, packing, voxels, schedule, args):
-    """Drain one packing (and without the morphological start with --compare); its printed notes and its section."""
+def packing_section(name, packing, voxels, schedule, args, write):
+    """Drain one packing (and without the morphological start with --compare); print its notes, write its section.
+
+    ``write({heading: markdown})`` writes the page; it is called after every
+    curvature step too, so a run stopped part-way keeps the steps it finished.
+    """
+    starts = (True, False) if args.compare else (True,)
+    intro = (f"{voxels:g} voxels per radius, at most {args.max_time_steps} time steps per curvature step, "
+             f"{numba.config.NUMBA_NUM_THREADS} numba thread(s)")
     totals, rows = {}, []
-    for start in (True, False) if args.compare else (True,):
-        solver, totals[start], started_rows = run(name, packing, voxels, schedule, start, args.max_time_steps)
-        rows += started_rows
+
+    def step_done(row):
+        rows.append(row)
+        write({name: f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n- {len(rows)} of "
+                     f"{len(starts) * len(schedule)} curvature steps done so far"})
+
+    for start in starts:
+        solver, totals[start] = run(name, packing, voxels, schedule, start, args.max_time_steps, step_done)
     notes = [f"{name}: grid {solver.grid.shape} ({solver.grid.size:,} nodes); whole schedule {totals[True]:.1f} s"]
     threads = numba.config.NUMBA_NUM_THREADS
     if threads > 1:
@@ -161,9 +172,7 @@ def packing_section(name, packing, voxels, schedule, args):
                      f"ratio {totals[False] / totals[True]:.2f}")
     for note in notes:
         print(note, flush=True)
-    intro = (f"{voxels:g} voxels per radius, at most {args.max_time_steps} time steps per curvature step, "
-             f"{numba.config.NUMBA_NUM_THREADS} numba thread(s)")
-    return f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)
+    write({name: f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)})
 
 
 def kernel_nanoseconds(scheme, n=90, repeats=10):
@@ -225,18 +234,21 @@ def throats_section(max_time_steps):
 def main():
     args = parse_args()
     workloads = packing_workloads(args.quick)
-    if args.throats:
-        sections = {THROATS_HEADING: throats_section(args.max_time_steps)}
-    elif args.kernel:
-        sections = {KERNEL_HEADING: kernel_section()}
-    else:
-        wanted = [args.only] if args.only else ["3D", "2D"]
-        print(printed_header(STEP_COLUMNS), flush=True)
-        sections = {}
-        for heading, build, voxels, schedule in (workloads[key] for key in wanted):
-            sections[heading] = packing_section(heading, build(), voxels, schedule, args)
     order = [heading for heading, *_ in workloads.values()] + [KERNEL_HEADING, THROATS_HEADING]
-    page = write_page(args.results, "speed", "Speed", ABOUT, sections, order)
+
+    def write(sections):
+        return write_page(args.results, "speed", "Speed", ABOUT, sections, order)
+
+    if args.throats:
+        page = write({THROATS_HEADING: throats_section(args.max_time_steps)})
+    elif args.kernel:
+        page = write({KERNEL_HEADING: kernel_section()})
+    else:
+        print(printed_header(STEP_COLUMNS), flush=True)
+        for key in [args.only] if args.only else ["3D", "2D"]:
+            heading, build, voxels, schedule = workloads[key]
+            packing_section(heading, build(), voxels, schedule, args, write)
+        page = os.path.join(args.results, "speed.md")
     print(f"\nwrote {page}", flush=True)
 
 
