@@ -136,7 +136,7 @@ def _drain(args):
     scene = _scene(args, packing.dim)
     if os.path.exists(args.out):
         if args.resume:
-            _check_resumable(args, packing, schedule, scene.solver_settings(**numerics), scene.grain_model())
+            _check_resumable(args, packing, schedule, scene, scene.solver_settings(**numerics))
             return resume(args.out, progress, heartbeat)
         _refuse_existing(args.out, args.overwrite, "--resume to continue it, ")
     return drain(packing, schedule, args.voxels_per_radius, args.out, scene, numerics, inlet=args.inlet,
@@ -215,7 +215,7 @@ def _scene(args, dim):
 SETTING_OPTIONS = {"trapping": "--no-trapping", "scheme": "--scheme", "speed_tolerance": "--speed-tolerance"}
 
 
-def _check_resumable(args, packing, schedule, settings, grains):
+def _check_resumable(args, packing, schedule, scene, settings):
     """--resume continues only the run these arguments describe: every difference is named."""
     with RunFile.open(args.out, "r") as run_file:
         attrs = run_file.attrs
@@ -240,13 +240,14 @@ def _check_resumable(args, packing, schedule, settings, grains):
         for option, key in (("--inlet", "inlet"), ("--outlet", "outlet")):
             if attrs[key] != getattr(args, key):
                 differences.append(f"{option}: run {attrs[key]}, now {getattr(args, key)}")
-        run_settings, now = run_file.settings().to_dict(), settings.to_dict()
+        run_settings = run_file.settings().to_dict() | {"trapping": run_file.trapping()}
+        now = settings.to_dict() | {"trapping": scene.trapping}
         for key in run_settings:
             if run_settings[key] != now[key]:
                 differences.append(f"{SETTING_OPTIONS.get(key, key)}: run {key} = {run_settings[key]!r}, "
                                    f"now {now[key]!r}")
         run_grains = json.loads(grain_model(run_file).to_json())  # refuses a model lsmpqs cannot continue
-        new_grains = json.loads(grains.to_json())
+        new_grains = json.loads(scene.grain_model().to_json())
         for key in sorted(set(run_grains) | set(new_grains)):
             if run_grains.get(key) != new_grains.get(key):
                 option = "--grains" if key == "name" else "--" + key.replace("_", "-")

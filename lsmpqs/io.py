@@ -3,8 +3,9 @@
 Layout::
 
     /                attrs: format, version, process, inlet, outlet, voxels_per_radius,
-                     settings (JSON), grains (JSON), scene (JSON, ``lsmpqs.scene``; files
-                     written before it was stored have none), spacing, origin, shape, schedule,
+                     settings (JSON, ``SolverSettings``), grains (JSON), scene (JSON,
+                     ``lsmpqs.scene``; files written before it was stored have none),
+                     spacing, origin, shape, schedule,
                      field_stride, io_seconds (time spent writing steps), and
                      committed_steps, written last: the number of completed steps
     /packing/        centres, radii, box
@@ -23,6 +24,10 @@ Layout::
     /snapshots/NNNN  phi (float32, compressed) after step NNNN, every ``field_stride`` steps
 
 Every dataset carries a fletcher32 checksum: a damaged one is reported, not used.
+
+The run's trapping is its scene's.  A file without a scene keeps it in its
+settings as ``trapping``, as every file did before trapping became part of
+the scene (``RunFile.trapping``).
 
 A step is written into a new group ``/states/K+1`` beside the committed one;
 the commit moves its snapshot into ``/snapshots``, points ``/current`` at it,
@@ -43,6 +48,7 @@ from . import __version__
 from .grid import Grid
 from .packing import Packing
 from .records import GRAIN_FIELDS, STEP_FIELDS
+from .scene import Scene
 from .settings import SolverSettings
 
 FORMAT = "lsmpqs-run-2"
@@ -70,14 +76,29 @@ class RunFile:
 
     @classmethod
     def create(cls, path, solver, process, schedule, grains, field_stride=1, scene=None):
-        """A new run file for ``solver``, a grain model (``lsmpqs.grains``) and the ``Scene``; overwrites ``path``."""
+        """A new run file for ``solver``, a grain model (``lsmpqs.grains``) and the ``Scene``; overwrites ``path``.
+
+        The solver's trapping is stored as the scene's, or, with no scene, in
+        the settings (see the module's docstring).
+
+        Raises
+        ------
+        ValueError
+            If the scene's trapping is not the solver's (the file would
+            describe another run than the one it records), before ``path`` is touched.
+        """
+        if scene is not None and scene.trapping != solver.trapping:
+            raise ValueError(f"the scene has trapping={scene.trapping} and the solver trapping={solver.trapping}")
+        settings = solver.settings.to_dict()
+        if scene is None:
+            settings["trapping"] = solver.trapping
         h5 = h5py.File(path, "w")
         grid = solver.grid
         h5.attrs.update({
             "format": FORMAT, "version": __version__, "process": process,
             "inlet": _face_name(solver.inlet), "outlet": _face_name(solver.outlet),
             "voxels_per_radius": solver.voxels_per_radius,
-            "settings": json.dumps(solver.settings.to_dict()), "grains": grains.to_json(),
+            "settings": json.dumps(settings), "grains": grains.to_json(),
             "spacing": grid.spacing, "origin": np.array(grid.origin), "shape": np.array(grid.shape),
             "schedule": np.asarray(schedule, dtype=float), "field_stride": int(field_stride),
         })
@@ -212,12 +233,19 @@ class RunFile:
                     tuple(float(o) for o in attrs["origin"]))
 
     def settings(self):
-        """The solver settings of this run."""
+        """The solver settings of this run (``stored_settings``)."""
         try:
-            return SolverSettings.from_dict(json.loads(self._h5.attrs["settings"]))
+            return stored_settings(self._h5.attrs)
         except (ValueError, TypeError) as error:
             raise RunFileError(f"{self.path}: the attribute 'settings' is not valid solver settings: {error}") \
                 from None
+
+    def trapping(self):
+        """Does this run trap water and gas? (``stored_trapping``)."""
+        try:
+            return stored_trapping(self._h5.attrs)
+        except (ValueError, TypeError) as error:
+            raise RunFileError(f"{self.path}: the run's trapping cannot be read: {error}") from None
 
     def grains_spec(self):
         """The grain model of this run as stored: its JSON text (``lsmpqs.grains.from_json`` builds it)."""
@@ -321,6 +349,36 @@ class RunFile:
     def truncate_to_fields(self):
         """The number of completed steps (opening for appending has dropped anything after them)."""
         return self.completed_steps
+
+
+def stored_settings(attrs):
+    """The ``SolverSettings`` of a run file's root attributes ``attrs``.
+
+    A ``trapping`` among the stored settings is left out (it is the run's
+    trapping, ``stored_trapping``); any other unknown key is an error.
+    """
+    values = _stored_settings_dict(attrs)
+    values.pop("trapping", None)
+    return SolverSettings.from_dict(values)
+
+
+def stored_trapping(attrs):
+    """The trapping of the run of a run file's root attributes ``attrs``.
+
+    The scene's when the file stores one; else the ``trapping`` its settings
+    keep; else True, the solver's default.
+    """
+    if "scene" in attrs:
+        return Scene.from_json(attrs["scene"]).trapping
+    return _stored_settings_dict(attrs).get("trapping", True)
+
+
+def _stored_settings_dict(attrs):
+    """The JSON attribute ``settings`` as a dict (TypeError if it is not a mapping)."""
+    values = json.loads(attrs["settings"])
+    if not isinstance(values, dict):
+        raise TypeError(f"settings must be a JSON object, got {type(values).__name__}")
+    return values
 
 
 def _write(group, name, data, compress=False):

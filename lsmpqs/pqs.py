@@ -56,22 +56,28 @@ class PQSSolver:
         Every other face is a closed mirror plane.  ``inlet=None`` (only with
         ``gas_source``): no face reservoir, the injection region is the only source.
     settings : SolverSettings
+        The numerical options (default ``SolverSettings()``).
+    trapping : bool
+        Water cut off from the outlet stays water, and gas cut off from every
+        gas source stays gas (the scene's ``trapping``).  False: both are free
+        to drain or vanish.
     initial_gas : ndarray, optional
         Level set (negative inside) of gas present from the start besides the
         inlet reservoir, on the solver's grid.
     gas_source : ndarray, optional
         Level set (negative inside) of an injection region on the solver's
         grid: gas held at the imposed pressure throughout, like the inlet
-        reservoir.  Gas cut off from every source is trapped (see ``settings.trapping``).
+        reservoir.  Gas cut off from every source is trapped (see ``trapping``).
     """
 
-    def __init__(self, packing, voxels_per_radius, inlet="x-", outlet="x+", settings=None,
+    def __init__(self, packing, voxels_per_radius, inlet="x-", outlet="x+", settings=None, trapping=True,
                  initial_gas=None, gas_source=None):
         if not voxels_per_radius >= 2:
             raise ValueError(f"voxels_per_radius must be at least 2 (got {voxels_per_radius}); "
                              "4 or more across the narrowest throat is needed for accurate entry curvatures")
         self.packing = packing
         self.settings = settings or SolverSettings()
+        self.trapping = trapping
         self.voxels_per_radius = float(voxels_per_radius)
         self.grid = Grid.for_box(packing.box, packing.radii.min() / voxels_per_radius)
         if inlet is None and gas_source is None:
@@ -103,7 +109,7 @@ class PQSSolver:
         self.heartbeat = None  # a progress.Heartbeat, told how each long step goes
         from .resolution import check_resolution
         check_resolution(self)  # warns of throats narrower than two spacings and of closed reservoir faces
-        if self.settings.trapping:
+        if self.trapping:
             # water with no path to the outlet from the start (behind a wall of touching grains, or
             # with the outlet face covered) is trapped before the first step's morphological jump can
             # drain it; otherwise the result would depend on morphological_start
@@ -375,7 +381,7 @@ class PQSSolver:
     def _check_phases(self, saturation, timing):
         """After a check interval: update the trapping locks and measure Sw; (locks changed, |dSw|, Sw)."""
         tick = time.perf_counter()
-        relocked = self.settings.trapping and self._update_trapping()
+        relocked = self.trapping and self._update_trapping()
         now = self.water_saturation()
         timing["connectivity"] += time.perf_counter() - tick
         return relocked, abs(now - saturation), now

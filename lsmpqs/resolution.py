@@ -178,7 +178,7 @@ def check_resolution(solver):
             f"(now {solver.voxels_per_radius:g}). If such gaps stand for contacts, make the grains touch.",
             ResolutionWarning, stacklevel=3)
     names = {face: name for name, face in FACE_NAMES.items()}
-    trapping = solver.settings.trapping
+    trapping = solver.trapping
     outcomes = {
         "inlet": "gas cannot enter, and drainage leaves the sample water-saturated (Sw = 1)",
         "outlet": "water cannot leave, " + ("so it is all trapped from the start and drainage leaves Sw = 1"

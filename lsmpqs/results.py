@@ -11,17 +11,15 @@ layout are dealt with in one place.
     results.phi(3)           # phi after step 3, as stored (float32)
 """
 from dataclasses import dataclass
-import json
 
 import numpy as np
 
 from .connectivity import parse_face
 from .grid import Grid
-from .io import RunFile
+from .io import RunFile, stored_settings, stored_trapping
 from .packing import Packing
 from .reservoirs import source_nodes
 from .scene import Scene
-from .settings import SolverSettings
 
 
 @dataclass(frozen=True)
@@ -92,8 +90,13 @@ class Results:
 
     @property
     def settings(self):
-        """The run's ``SolverSettings``."""
-        return SolverSettings.from_dict(json.loads(self.attributes["settings"]))
+        """The run's ``SolverSettings`` (its numerics; trapping is ``trapping``)."""
+        return stored_settings(self.attributes)
+
+    @property
+    def trapping(self):
+        """Did the run trap water and gas?  Its scene's trapping, or what a file without a scene kept."""
+        return stored_trapping(self.attributes)
 
     @property
     def scene(self):

@@ -80,8 +80,8 @@ def drain(packing, schedule, voxels_per_radius, out, scene=None, numerics=None, 
         force terms and trapping derive from it.  Default ``Scene("fixed",
         packing.dim)``: fixed grains, gas-pressure forces, trapping.
     numerics : dict, optional
-        Numerical solver settings, the fields of ``SolverSettings`` other
-        than trapping (e.g. ``{"max_time_steps": 5000}``).
+        Numerical solver settings, the fields of ``SolverSettings`` (e.g.
+        ``{"max_time_steps": 5000}``).
     inlet, outlet, initial_gas
         As for ``PQSSolver``.
     progress, heartbeat
@@ -102,7 +102,7 @@ def drain(packing, schedule, voxels_per_radius, out, scene=None, numerics=None, 
     grains, settings = scene.grain_model(), scene.solver_settings(**(numerics or {}))
     check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
-                       initial_gas=initial_gas)
+                       trapping=scene.trapping, initial_gas=initial_gas)
     check_pore_space(solver)
     run_file = RunFile.create(out, solver, "drainage", schedule, grains, field_stride, scene)
     try:
@@ -169,7 +169,8 @@ def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None)
 def solver_at_end(run_file, settings=None):
     """A solver standing at the last completed step of ``run_file``: what resume and imbibition continue.
 
-    ``settings`` replaces the run's own solver settings (a case resumed with its current ones).
+    ``settings`` replaces the run's own solver settings (a case resumed with
+    its current ones); trapping is the run's own (``RunFile.trapping``).
     """
     attrs = run_file.attrs
     packing = run_file.packing(-1 if run_file.completed_steps else None)
@@ -177,7 +178,8 @@ def solver_at_end(run_file, settings=None):
     saved = run_file.fields()
     try:
         solver = PQSSolver(packing, float(attrs["voxels_per_radius"]), inlet=inlet, outlet=attrs["outlet"],
-                           settings=settings or run_file.settings(), gas_source=saved.get("gas_source"))
+                           settings=settings or run_file.settings(), trapping=run_file.trapping(),
+                           gas_source=saved.get("gas_source"))
         solver.restore({name: saved[name] for name in STATE_FIELDS})
     except (ValueError, KeyError) as error:
         raise RunFileError(f"{run_file.path}: the stored run cannot be continued: {error}") from None

@@ -50,7 +50,8 @@ class Scene:
     cohesion : bool
         Cohesive bonds between touching grains (mobility 'dem'); needs ``c0``.
     trapping : bool
-        Water cut off from the outlet stays water (the solver's ``trapping`` setting).
+        Water cut off from the outlet stays water, and gas cut off from every
+        gas source stays gas (``PQSSolver(trapping=...)``).
     contact_angle : float
         theta through water, degrees, in [0, 90) for drainage; 0 is perfect wetting.
         Counted as an effect when not zero.
@@ -132,15 +133,16 @@ class Scene:
         return on
 
     def solver_settings(self, **numerics):
-        """The solver's ``SolverSettings``: the scene's trapping, and the numerical options ``numerics``.
+        """The solver's ``SolverSettings`` of the numerical options ``numerics``.
 
-        Trapping is an effect of the scene, so it is not among ``numerics``.
+        Trapping is an effect of the scene, so it is not among ``numerics``:
+        the solver takes it as ``PQSSolver(trapping=scene.trapping)``.
         """
         from .settings import SolverSettings
 
         if "trapping" in numerics:
             raise SceneError("trapping is an effect of the scene: set Scene(trapping=...), not a solver setting")
-        return SolverSettings(trapping=self.trapping, **numerics)
+        return SolverSettings(**numerics)
 
     def fixed_grains(self):
         """The grains of this scene held in place (``lsmpqs.grains.FixedGrains``), forces measured.

@@ -2,7 +2,8 @@
 
 One explanation for all options lives here; the command line, the run file
 and the cases all pass a ``SolverSettings``.  Unknown keys are errors, never
-silently ignored.
+silently ignored.  Physical effects are not numerics: trapping, for one, is
+the scene's (``Scene.trapping``) and is given to ``PQSSolver`` beside these.
 """
 from dataclasses import asdict, dataclass, fields
 
@@ -46,9 +47,6 @@ class SolverSettings:
         step scales with the spacing squared; well above what the converged
         steps of ``benchmarks/accuracy_cost.py`` take (its
         ``max_steps_per_vpr2`` column).
-    trapping : bool
-        Water cut off from the outlet stays water, and gas cut off from the
-        inlet stays gas.  Off: both are free to drain or vanish.
     morphological_start : bool
         Start each drainage step from the gas plus every ball of the meniscus
         radius that can slide there from the gas (see ``lsmpqs.morphology``),
@@ -66,7 +64,6 @@ class SolverSettings:
     speed_tolerance: float = 1e-2
     saturation_tolerance: float = 1e-4
     max_time_steps: int = None
-    trapping: bool = True
     morphological_start: bool = True
 
     def __post_init__(self):

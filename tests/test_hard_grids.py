@@ -36,7 +36,7 @@ def contact_solver(kind, shift, trapping):
     # planes through their centres into a wall between inlet and outlet.  Shifted in y the disks
     # still overlap their mirror images, so the wall stays closed.
     packing = shifted(throat_2d(half_gap=CONTACTS[kind]), np.array(shift) / CONTACT_VOXELS)
-    return quiet_solver(packing, CONTACT_VOXELS, settings=settings(trapping=trapping)), packing.centres[0, 0]
+    return quiet_solver(packing, CONTACT_VOXELS, settings=settings(), trapping=trapping), packing.centres[0, 0]
 
 
 @pytest.mark.parametrize("trapping", [True, False], ids=["trapping", "no-trapping"])

@@ -32,7 +32,7 @@ def imbibition_packing():
 
 @lru_cache(maxsize=None)   # shared by both parametrizations
 def drained_in_small_steps():
-    solver = quiet_solver(imbibition_packing(), test_imbibition.VOXELS, settings=settings(trapping=False))
+    solver = quiet_solver(imbibition_packing(), test_imbibition.VOXELS, settings=settings(), trapping=False)
     for C in JUMP_STEPS:
         record = solver.equilibrate(C)
         assert record.converged and field_is_bounded(solver)
@@ -53,7 +53,7 @@ def test_one_large_curvature_jump_ends_where_many_small_steps_end(morphological_
     along the end state's interface.  Measured: 1e-5 in Sw, tolerance 1.2e-3.
     """
     jump = quiet_solver(imbibition_packing(), test_imbibition.VOXELS,
-                        settings=settings(trapping=False, morphological_start=morphological_start))
+                        settings=settings(morphological_start=morphological_start), trapping=False)
     record = jump.equilibrate(JUMP_TOP)
     assert record.converged and record.percolated and field_is_bounded(jump)
     reference = drained_in_small_steps()
@@ -324,7 +324,7 @@ def test_outlet_face_covered_by_grains_is_reported(trapping):
     as if the outlet were open (what the warning says).
     """
     with pytest.warns(ResolutionWarning, match="the outlet face x\\+ is covered by grains.*water cannot leave"):
-        solver = PQSSolver(blocked("x+"), 10, settings=settings(trapping=trapping))
+        solver = PQSSolver(blocked("x+"), 10, settings=settings(), trapping=trapping)
     for C in (1.0, 5.0):
         record = solver.equilibrate(C)
         assert record.converged and field_is_bounded(solver)

@@ -74,7 +74,7 @@ def test_the_run_file_stores_the_scene_and_the_solver_follows_it(tmp_path):
     results = drain(PACKING, SCHEDULE[:1], 6, str(tmp_path / "kinematic.h5"), scene, {"max_time_steps": 4000},
                     progress=False)
     assert results.scene == scene
-    assert results.settings.trapping is False and results.settings.max_time_steps == 4000
+    assert results.trapping is False and results.settings.max_time_steps == 4000
     with pytest.raises(SceneError, match="the scene is 3D and the packing 2D"):
         drain(PACKING, SCHEDULE, 6, str(tmp_path / "wrong.h5"), Scene("fixed", 3), progress=False)
     assert not (tmp_path / "wrong.h5").exists()

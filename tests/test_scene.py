@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from lsmpqs.scene import Scene, SceneError
+from lsmpqs.settings import SolverSettings
 
 DEM = dict(mobility="dem", dimension=2, gamma=0.05, young=1e8, density=2650.0)
 
@@ -96,8 +97,7 @@ def test_the_scene_gives_the_solver_settings_and_the_grain_models():
 
     scene = Scene("kinematic", 2, trapping=False, gamma=0.05, contact_angle=30.0, k0=0.2, rigid_fraction=0.7,
                   pinned=(3,), vacated_space="water")
-    settings = scene.solver_settings(max_time_steps=100)
-    assert settings.trapping is False and settings.max_time_steps == 100
+    assert scene.solver_settings(max_time_steps=100) == SolverSettings(max_time_steps=100)
     with pytest.raises(SceneError, match="trapping is an effect of the scene"):
         scene.solver_settings(trapping=True)
     # the scene's force switches: gas pressure on, surface tension off by default

@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import ndimage
 
-from lsmpqs import Packing, PQSSolver, SolverSettings
+from lsmpqs import Packing, PQSSolver
 
 from msp import ascii_picture, inside_convex_polygon, node_coordinates, pore_volume, water_volume
 
@@ -38,7 +38,7 @@ BELOW_ENTRY, ABOVE_ENTRY = 4.6, 5.2              # 8 % below and 4 % above 1/h
 
 def make_solver(trapping):
     packing = Packing(CENTRES, RADII, BOX)
-    solver = PQSSolver(packing, VOXELS, inlet="x-", outlet="x+", settings=SolverSettings(trapping=trapping))
+    solver = PQSSolver(packing, VOXELS, inlet="x-", outlet="x+", trapping=trapping)
     # the ring interior: nodes inside the polygon of the four centres (the pocket and the inner half of its throats)
     interior = inside_convex_polygon(node_coordinates(solver.grid), CENTRES)
     return solver, interior

@@ -74,6 +74,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
         Folder of the run files ``fixed.h5``, ``movable.h5`` and of the DEM state.
     coupling : CouplingSettings
     settings : SolverSettings
+        The numerical options; trapping is the scene's.
     until_percolation : bool
         Stop after the first step at which the gas of both variants spans to the outlet.
     resume : bool
@@ -97,7 +98,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             solver, run_file = _reopen(path, settings)
         else:
             solver = PQSSolver(packing, voxels_per_radius, inlet=None, outlet=outlet, settings=settings,
-                               gas_source=gas_source)
+                               trapping=scene.trapping, gas_source=gas_source)
             run_file = _create_run_file(path, solver, schedule, models[name], scene, length_unit)
         variants[name] = Variant(name, path, solver, models[name], run_file)
         if wanted(progress, sys.stdout):
