@@ -1,4 +1,6 @@
 """Run files: the documented schema, bit-for-bit determinism, resume after a stop, imbibition from a file."""
+import json
+
 import h5py
 import numpy as np
 import pytest
@@ -7,9 +9,10 @@ from lsmpqs import write_text
 from lsmpqs.cli import main
 from lsmpqs.grains import FixedGrains, KinematicGrains
 from lsmpqs.kinematic import KinematicRule
-from lsmpqs.io import STEP_FIELDS, RunFile
-from lsmpqs import PQSSolver, curvature_schedule
-from lsmpqs.run import resume, run_schedule
+from lsmpqs.io import STEP_FIELDS, RunFile, RunFileError
+from lsmpqs import PQSSolver, SolverSettings, curvature_schedule
+from lsmpqs.run import drain, imbibe, resume, run_schedule, solver_at_end
+from lsmpqs.scene import Scene
 from lsmpqs.throats import half_throat_2d
 
 TIMINGS = {"wall_seconds", "levelset_seconds", "reinit_seconds", "connectivity_seconds", "forces_seconds",
@@ -100,3 +103,35 @@ def test_imbibition_from_a_run_file(tmp_path):
         assert f.attrs["process"] == "imbibition"
         assert np.allclose(f["steps/curvature"][...], [5.0, 4.0, 3.0])
         assert set(STEP_FIELDS) <= set(f["steps"])
+
+
+def test_a_run_file_with_trapping_among_its_settings_and_no_scene_keeps_its_trapping(tmp_path):
+    """Files written before trapping was the scene's alone hold it in their settings and may have no scene.
+
+    Such a file is read with its own trapping (here False, not the default),
+    continues with it, and hands it on to an imbibition run file; any other
+    unknown setting is still an error.
+    """
+    path = tmp_path / "old.h5"
+    drain(half_throat_2d(), [4.4], 10, str(path), Scene("fixed", 2), progress=False)
+    with h5py.File(path, "r+") as f:
+        settings = json.loads(f.attrs["settings"])
+        assert "trapping" not in settings, "a new file keeps trapping in its scene only"
+        f.attrs["settings"] = json.dumps(settings | {"trapping": False})
+        del f.attrs["scene"]
+    with RunFile.open(path, "r") as run_file:
+        assert run_file.trapping() is False and run_file.settings() == SolverSettings()
+        assert solver_at_end(run_file).trapping is False
+    imbibed = imbibe(str(path), [4.4, 4.0], str(tmp_path / "imbibed.h5"), progress=False)
+    assert imbibed.completed and imbibed.scene is None and imbibed.trapping is False
+    with h5py.File(path, "r+") as f:
+        f.attrs["settings"] = json.dumps(settings | {"trapping": False, "trap": False})
+    with RunFile.open(path, "r") as run_file, pytest.raises(RunFileError, match=r"unknown solver settings \['trap'\]"):
+        run_file.settings()
+
+
+def test_a_scene_and_a_solver_that_disagree_on_trapping_make_no_run_file(tmp_path):
+    solver = PQSSolver(half_throat_2d(), 10, trapping=False)
+    with pytest.raises(ValueError, match="the scene has trapping=True and the solver trapping=False"):
+        RunFile.create(tmp_path / "run.h5", solver, "drainage", [4.4], FixedGrains(), scene=Scene("fixed", 2))
+    assert not (tmp_path / "run.h5").exists()
