@@ -88,7 +88,7 @@ Then, with dA the quadrature weights,
 A grain with no node closer than ``FAR`` spacings to gas around it is
 skipped (its g is 0 at every point anyway).
 
-Accuracy (tests/test_forces.py): against the closed forms of docs/physics.md on
+Accuracy (tests/test_forces_accuracy.py): against the closed forms of docs/physics.md on
 gas caps cut by planes, the contact line lands within a few hundredths of a
 spacing and the forces within 0.1 % at 20 nodes per radius in 2D and 0.6 %
 at 12 in 3D.  On the solver's zero-contact-angle menisci the level set itself

@@ -1,4 +1,4 @@
-"""Fluid forces on grains (lsmpqs.forces): closed forms, force balance, what is not simulated, inputs, kernels.
+"""Fluid forces on grains (lsmpqs.forces) against exact answers: closed forms, force balance, contacts, mirror faces.
 
 Sources of the checks:
 - closed forms for a gas cap of half-angle alpha on a disk / sphere (docs/physics.md,
@@ -7,12 +7,10 @@ Sources of the checks:
   at the contact angle, touching no domain boundary, is in equilibrium with the
   grains alone (docs/physics.md), so the forces on the grains sum to zero; for a
   spherical bubble cut by grains each grain's force is zero on its own;
-- the promise (docs/physics.md, "Effects") that a scene computes only the effects it asks for.
+- contacts and mirror faces: overlapping grains in gas feel the pressure on their
+  exposed surface only, and a grain on a mirror face feels the force of the full box.
 """
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -20,39 +18,14 @@ from scipy import ndimage
 from scipy.optimize import brentq
 
 from lsmpqs import Grid, Packing, PQSSolver
-from lsmpqs import forces
-from lsmpqs.forces import GrainForces, grain_forces, quadrature, sampling
-from lsmpqs.geometry import mask_level_set
+from lsmpqs.forces import grain_forces
+
+from force_scenes import cap_scene, masked, node_coordinates
 
 CAP_TOLERANCE = 0.01        # accuracy target (docs/solver.md): closed forms within 1 %
 ALPHAS = (30.0, 60.0, 90.0, 120.0)
 THETAS = (0.0, 30.0, 60.0)
 CAP_SPACING = {2: 1.0 / 20, 3: 1.0 / 12}   # grid spacing for a unit grain: 20 nodes per radius in 2D, 12 in 3D
-
-
-def node_coordinates(grid):
-    return np.stack(np.meshgrid(*[grid.axis_coordinates(k) for k in range(grid.dim)], indexing="ij"), axis=-1)
-
-
-def masked(packing, grid, gas_level_set):
-    """phi = max(phi, psi) as the solver keeps it."""
-    return np.maximum(gas_level_set, mask_level_set(packing, grid, reach=1.0))
-
-
-def unit_vector(dim, seed):
-    v = np.random.default_rng(seed).normal(size=dim)
-    return v / np.linalg.norm(v)
-
-
-def cap_scene(dim, alpha, spacing, centre=None, e=None):
-    """A unit grain off the grid nodes; gas beyond the plane cutting its surface at half-angle alpha around e."""
-    centre = np.array([0.0137, -0.0211, 0.0071][:dim]) if centre is None else np.asarray(centre)
-    e = unit_vector(dim, 0) if e is None else np.asarray(e)
-    box = np.array([[-1.3] * dim, [1.3] * dim])
-    packing = Packing([centre], [1.0], box)
-    grid = Grid.for_box(box, spacing)
-    plane = math.cos(alpha) - (node_coordinates(grid) - centre) @ e
-    return masked(packing, grid, plane), grid, packing, e
 
 
 def closed_form(dim, alpha, theta, pc, gamma, radius=1.0):
@@ -205,59 +178,6 @@ def test_forces_on_a_trapped_bubble_computed_by_pqs_sum_to_zero():
     assert imbalance[1] < 0.6 * imbalance[0]
 
 
-# --- 3. what is not simulated ----------------------------------------------------------------
-
-def two_grain_scene():
-    """Grain 0 under a gas cap, grain 1 far away in water."""
-    box = np.array([[-1.3, -1.3], [4.0, 1.3]])
-    packing = Packing([[0.0, 0.0], [2.8, 0.1]], [1.0, 0.9], box)
-    grid = Grid.for_box(box, 0.05)
-    plane = 0.3 - node_coordinates(grid)[..., 0]     # gas where x > 0.3 ... and beyond grain 0 only:
-    plane = np.maximum(plane, node_coordinates(grid)[..., 0] - 1.6)   # gas in the slab 0.3 < x < 1.6
-    return masked(packing, grid, plane), grid, packing
-
-
-def test_grains_not_touching_gas_feel_exactly_nothing():
-    phi, grid, packing = two_grain_scene()
-    f = grain_forces(phi, grid, packing, 2.0, 1.0, 30.0)
-    assert f.gas_fraction[0] > 0.2 and np.linalg.norm(f.total[0]) > 0.1
-    assert f.gas_fraction[1] == 0.0
-    for field in (f.gas_direction, f.pressure, f.tension, f.total):
-        assert (field[1] == 0.0).all()
-    all_water = grain_forces(np.abs(phi) + 3 * grid.spacing, grid, packing, 2.0, 1.0, 17.0)   # films 3 dx thick
-    for field in (all_water.gas_fraction, all_water.gas_direction, all_water.pressure, all_water.tension):
-        assert (field == 0.0).all()
-
-
-def test_effects_not_asked_for_are_zero_and_not_computed(monkeypatch):
-    phi, grid, packing = two_grain_scene()
-    calls = []
-    real = sampling.sample_surface
-
-    def recording(*args):
-        calls.append(args[13:15])          # want_rim, want_line
-        return real(*args)
-
-    monkeypatch.setattr(forces, "sample_surface", recording)
-    theta = 40.0   # degrees
-    both = grain_forces(phi, grid, packing, 2.0, 1.0, theta)
-    assert calls[-1] == (True, True)
-    no_tension = grain_forces(phi, grid, packing, 2.0, 1.0, theta, surface_tension=False)
-    assert calls[-1] == (False, False), "no contact-line integral without surface tension"
-    assert (no_tension.tension == 0.0).all()
-    assert np.array_equal(no_tension.pressure, both.pressure)
-    assert np.array_equal(no_tension.total, no_tension.pressure)
-    no_pressure = grain_forces(phi, grid, packing, 2.0, 1.0, theta, gas_pressure=False)
-    assert (no_pressure.pressure == 0.0).all()
-    assert np.allclose(no_pressure.tension, both.tension, rtol=1e-12, atol=0.0)
-    assert np.array_equal(no_pressure.total, no_pressure.tension)
-    grain_forces(phi, grid, packing, 2.0, 1.0, 0.0)
-    assert calls[-1] == (True, False), "at zero contact angle the tension needs no line integral"
-    neither = grain_forces(phi, grid, packing, 2.0, 1.0, theta, gas_pressure=False, surface_tension=False)
-    assert (neither.total == 0.0).all()
-    assert np.array_equal(neither.gas_fraction, both.gas_fraction)   # the kinematic rule still gets r and f
-
-
 # --- contacts and mirror faces ----------------------------------------------------------------
 
 def test_overlapping_grains_in_gas_feel_pressure_only_on_their_exposed_surface():
@@ -300,150 +220,3 @@ def test_a_grain_on_a_mirror_face_sees_the_mirror_image_of_the_gas(dim):
     print("full box", full.total, "half box", half.total)
     assert np.allclose(half.total, full.total, atol=1e-3 * np.linalg.norm(full.total))
     assert abs(half.gas_fraction[0] - full.gas_fraction[0]) < 1e-3
-
-
-# --- inputs ---------------------------------------------------------------------------------------
-
-def test_bad_inputs_are_refused_with_clear_messages():
-    phi, grid, packing = two_grain_scene()
-    with pytest.raises(ValueError, match="shape"):
-        grain_forces(phi[:-1], grid, packing, 1.0, 1.0)
-    bad = phi.copy()
-    bad[3, 4] = np.nan
-    with pytest.raises(ValueError, match=r"not finite at node \(3, 4\)"):
-        grain_forces(bad, grid, packing, 1.0, 1.0)
-    with pytest.raises(ValueError, match="gamma"):
-        grain_forces(phi, grid, packing, 1.0, -0.1)
-    with pytest.raises(ValueError, match="pc must be a finite number"):
-        grain_forces(phi, grid, packing, np.inf, 1.0)
-    with pytest.raises(ValueError, match="degrees, in \\[0, 180\\]"):
-        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=200.0)
-    with pytest.raises(ValueError, match="contact_angle"):
-        grain_forces(phi, grid, packing, 1.0, 1.0, contact_angle=-0.1)
-    with pytest.raises(ValueError, match="quadrature"):
-        grain_forces(phi, grid, packing, 1.0, 1.0, quadrature=0)
-    with pytest.raises(ValueError, match="real numbers"):
-        grain_forces(phi.astype(complex), grid, packing, 1.0, 1.0)
-    with pytest.raises(ValueError, match="2D packing on a 3D grid"):
-        grain_forces(np.zeros((5, 5, 5)), Grid((5, 5, 5), 0.5, (0, 0, 0)), packing, 1.0, 1.0)
-
-
-def test_result_is_a_frozen_record_of_arrays():
-    phi, grid, packing = two_grain_scene()
-    f = grain_forces(phi, grid, packing, 1.0, 1.0)
-    assert isinstance(f, GrainForces)
-    assert f.gas_fraction.shape == (2,) and f.total.shape == (2, 2)
-    with pytest.raises(AttributeError):
-        f.total = None
-
-
-# --- kernels against slow numpy references ---------------------------------------------------
-
-@pytest.mark.parametrize("dim", [2, 3])
-def test_fold_and_multilinear_match_scipy_with_mirror_boundaries(dim):
-    rng = np.random.default_rng(3)
-    shape = (7, 6, 5)[:dim]
-    grid = Grid(shape, 0.3, (0.2, -0.1, 0.4)[:dim])
-    values = rng.normal(size=shape)
-    points = np.asarray(grid.origin) + rng.uniform(-1.5, 1.0, (200, dim)) * (np.array(shape) - 1) * 0.3 * 1.5
-    u = np.empty(dim)
-    sign = np.empty(dim)
-    ours = []
-    for p in points:
-        sampling.fold_into_grid(p, np.array(grid.origin), grid.spacing, np.array(shape), u, sign)
-        ours.append(sampling.multilinear(values.ravel(), np.array(shape), u))
-    reference = ndimage.map_coordinates(values, grid.to_voxel(points).T, order=1, mode="mirror")
-    assert np.allclose(ours, reference, atol=1e-12)
-
-
-def slow_unmasked_excess(phi, psi, tolerance, layers):
-    excess = phi - psi
-    known = np.abs(excess) > tolerance
-    for _ in range(layers):
-        new, new_known = excess.copy(), known.copy()
-        for index in zip(*np.nonzero(~known)):
-            candidates = []
-            for axis in range(phi.ndim):
-                for side in (-1, 1):
-                    near, far = list(index), list(index)
-                    last = phi.shape[axis] - 1
-                    for item, step in ((near, side), (far, 2 * side)):
-                        q = index[axis] + step
-                        item[axis] = -q if q < 0 else (2 * last - q if q > last else q)
-                    if known[tuple(near)] and known[tuple(far)]:
-                        candidates.append(2 * excess[tuple(near)] - excess[tuple(far)])
-            if candidates:
-                new[index] = min(np.mean(candidates), 0.0)
-                new_known[index] = True
-        excess, known = new, new_known
-    return excess
-
-
-def test_unmasked_excess_matches_a_slow_reference():
-    phi, grid, packing, _ = cap_scene(2, math.radians(60.0), 0.1)
-    psi = mask_level_set(packing, grid, reach=1.0)
-    fast = sampling.unmasked_excess(phi.ravel(), psi.ravel(), np.array(grid.shape), 1e-9, 2).reshape(grid.shape)
-    slow = slow_unmasked_excess(phi, psi, 1e-9, 2)
-    assert np.allclose(fast, slow, atol=1e-12)
-    assert (fast <= phi - psi + 1e-12).all()       # masked nodes only ever get gas values
-
-
-def test_surface_sampling_matches_a_numpy_reference():
-    # g at the quadrature points: e read with scipy at the two shells, F and S in numpy
-    phi, grid, packing, _ = cap_scene(2, math.radians(50.0), 0.05)
-    dx = grid.spacing
-    psi = mask_level_set(packing, grid, reach=1.0)
-    shape = np.array(grid.shape)
-    excess = sampling.unmasked_excess(phi.ravel(), psi.ravel(), shape, forces.MASK_TOLERANCE * dx,
-                                    forces.UNMASK_LAYERS)
-    normals, _ = quadrature.unit_sphere_quadrature(2, 400)
-    m = len(normals)
-    gas, exposure, density, gradient = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 2))
-    contact = forces._contact_parameters(dx)
-    shells = np.array(forces.SHELLS) * dx
-    sampling.sample_surface(excess, shape, np.array(grid.origin), dx, packing.centres, packing.radii, 0,
-                          np.array([0]), normals, shells, contact, forces.EXPOSURE_WIDTH * dx, forces.STEP * dx,
-                          False, False, gas, exposure, density, gradient)
-    e1, e2 = (ndimage.map_coordinates(excess.reshape(grid.shape),
-                                      grid.to_voxel(packing.centres[0] + (1.0 + d) * normals).T, order=1,
-                                      mode="mirror") for d in shells)
-    d1, d2 = shells
-    rising = e2 >= e1
-    surface = np.where(rising, (d2 * e1 - d1 * e2) / (d2 - d1), e2)
-    rise = np.where(rising, d1 * (e2 - e1) / (d2 - d1), 0.0)
-    film, slope, floor, width = contact
-    f = d1 * (surface - film * np.exp(-(rise / (slope * d1)) ** 2)) / (rise + floor)
-    x = np.clip(f / width, -1.0, 1.0)
-    expected = 1.0 - 0.5 * (1.0 + x + np.sin(np.pi * x) / np.pi)
-    assert np.allclose(gas, expected, atol=1e-10)
-    assert (exposure == 1.0).all()
-
-
-def test_forces_give_the_same_bits_whatever_the_blas_thread_count():
-    # the kinematic rule amplifies the last bits of a force into a different run: the quadrature sums
-    # were BLAS products once, which OpenBLAS splits over its threads above 9216 elements and adds in
-    # another order, so a run changed with OMP_NUM_THREADS (and with the machine's core count).  The
-    # scene: 31 spheres of a dense pack cut by a wavy interface, 5 nodes per radius (4608 points each)
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("one core: BLAS runs on one thread whatever it is told")
-    script = """
-import hashlib, math, sys
-import numpy as np
-sys.path.insert(0, sys.argv[1])
-from test_forces import masked, node_coordinates
-from lsmpqs import Grid, forces
-from lsmpqs.generators import random_close_packing
-packing = random_close_packing(4.0, 3, solid_fraction=0.6, seed=1)
-grid = Grid.for_box(packing.box, 0.2)
-x = node_coordinates(grid)
-phi = masked(packing, grid, x[..., 0] - 2.0 + 0.4 * np.sin(2.1 * x[..., 1]) * np.cos(1.7 * x[..., 2]))
-f = forces.grain_forces(phi, grid, packing, 3.0, 0.7, 30.0)
-print(hashlib.sha1(f.total.tobytes() + f.gas_direction.tobytes()).hexdigest())
-"""
-    digests = []
-    for threads in ("1", "2"):
-        env = dict(os.environ, OMP_NUM_THREADS=threads, OPENBLAS_NUM_THREADS=threads)
-        done = subprocess.run([sys.executable, "-c", script, os.path.dirname(os.path.abspath(__file__))],
-                              env=env, capture_output=True, text=True, check=True)
-        digests.append(done.stdout.strip())
-    assert digests[0] == digests[1]
