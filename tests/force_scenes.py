@@ -1,4 +1,4 @@
-"""Scenes shared by the force tests: the grid's node coordinates, the gas level set masked by the grains, a gas cap."""
+"""Scenes shared by the force tests: the gas level set masked by the grains, a unit grain cut by a gas cap."""
 import math
 
 import numpy as np
@@ -6,9 +6,7 @@ import numpy as np
 from lsmpqs import Grid, Packing
 from lsmpqs.geometry import mask_level_set
 
-
-def node_coordinates(grid):
-    return np.stack(np.meshgrid(*[grid.axis_coordinates(k) for k in range(grid.dim)], indexing="ij"), axis=-1)
+from msp import node_coordinates
 
 
 def masked(packing, grid, gas_level_set):

@@ -20,7 +20,8 @@ from scipy.optimize import brentq
 from lsmpqs import Grid, Packing, PQSSolver
 from lsmpqs.forces import grain_forces
 
-from force_scenes import cap_scene, masked, node_coordinates
+from force_scenes import cap_scene, masked
+from msp import node_coordinates
 
 CAP_TOLERANCE = 0.01        # accuracy target (docs/solver.md): closed forms within 1 %
 ALPHAS = (30.0, 60.0, 90.0, 120.0)

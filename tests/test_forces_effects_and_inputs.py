@@ -11,7 +11,8 @@ from lsmpqs import Grid, Packing
 from lsmpqs import forces
 from lsmpqs.forces import GrainForces, grain_forces, sampling
 
-from force_scenes import masked, node_coordinates
+from force_scenes import masked
+from msp import node_coordinates
 
 
 # --- what is not simulated -------------------------------------------------------------------

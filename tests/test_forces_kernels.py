@@ -109,7 +109,8 @@ def test_forces_give_the_same_bits_whatever_the_blas_thread_count():
 import hashlib, math, sys
 import numpy as np
 sys.path.insert(0, sys.argv[1])
-from force_scenes import masked, node_coordinates
+from force_scenes import masked
+from msp import node_coordinates
 from lsmpqs import Grid, forces
 from lsmpqs.generators import random_close_packing
 packing = random_close_packing(4.0, 3, solid_fraction=0.6, seed=1)
