@@ -4,9 +4,14 @@ import numpy as np
 from lsmpqs.packing import Packing
 
 
-def voxels_for(packing, voxels_per_unit_radius, unit=1.0):
-    """The solver's voxels_per_radius (nodes per smallest radius) for a spacing of unit / voxels_per_unit_radius."""
-    return voxels_per_unit_radius * packing.radii.min() / unit
+def solver_voxels_per_radius(packing, voxels_per_sphere_radius):
+    """The solver's voxels_per_radius (nodes per smallest radius) for a grid spacing of 1 / voxels_per_sphere_radius.
+
+    The 2D section and the hcp crystal are built of unit spheres but hold
+    smaller grains (disks the plane cuts off the spheres' centres, the shrunk
+    defect sphere), so their grid is set per sphere radius, a unit length.
+    """
+    return voxels_per_sphere_radius * packing.radii.min()
 
 
 def rcp_time_step_cap(voxels_per_radius):

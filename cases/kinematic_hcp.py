@@ -7,7 +7,7 @@ shifted by 0.15 radii along y and shrunk to 0.8, an entry point for the
 gas.  Gas enters from x-, water leaves by x+.  The curvature rises from 4.05
 in steps of 0.2 as in the report.  Fixed grains against the kinematic rule
 with the report's k0 = 2 and R_f = 0.8, k0 read as 2 grid spacings of the
-run (0.25 radii at the default 8 voxels per radius).
+run (0.25 radii at the default 8 voxels per sphere radius).
 
 Besides the three findings every case checks, the report's finding for
 this packing (Fig. 9): fracture-like openings oriented by the ordering.
@@ -38,11 +38,11 @@ through, most new openings come elsewhere (on 4 rows at R_f 0.8, from 9
 of 17 to 13 of 26 at percolation), and the crack stops short of the whole
 gap (13 of the 22 neighbour pairs across it).
 
-Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per radius (a
+Kept small: 4 rows, 2 periods across, 3 layers, 8 voxels per sphere radius (a
 47 x 36 x 30 grid): about 2 minutes fixed and 6.5 movable on one thread,
 with two other runs sharing the two cores.  Neighbours are 0.2 radii apart (``--gap``), not
 touching as in the report: the three-sphere windows of touching spheres
-(inscribed radius 0.15 R) would need some 20 voxels per radius to be
+(inscribed radius 0.15 R) would need some 20 voxels per sphere radius to be
 resolved, and their entry curvature (MS-P C R = 11.3) lies above what a
 coarse grid holds (about 1/spacing).  With the gap the lattice's windows
 enter near C R = 6.4 (MS-P), so the schedule ends at 8.45, not 13.45.
@@ -61,7 +61,7 @@ from _findings import common_findings, print_findings  # noqa: E402
 from _options import add_vacated_space_argument  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
-from _setup import voxels_for  # noqa: E402
+from _setup import solver_voxels_per_radius  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -71,7 +71,9 @@ parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_hcp", help="folder for run files and figures")
 parser.add_argument("--smoke", action="store_true", help="3 rows, coarser grid, steps of 0.5")
 parser.add_argument("--rows", type=int, help="rows of spheres along the flow (default 4; smoke 3)")
-parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 8; smoke 6)")
+parser.add_argument("--voxels-per-sphere-radius", type=float,
+                    help="grid nodes per radius of the crystal's spheres, i.e. per unit length (default 8; smoke 6); "
+                         "the solver's nodes per smallest radius, the defect sphere's, follow from it")
 parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbouring spheres, in radii")
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
@@ -82,14 +84,15 @@ parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per eq
 args = parser.parse_args()
 
 # The crystal with its defect, the grid and the schedule
-voxels = args.voxels_per_radius or (6.0 if args.smoke else 8.0)
+voxels_per_sphere_radius = args.voxels_per_sphere_radius or (6.0 if args.smoke else 8.0)
 rows = args.rows or (3 if args.smoke else 4)
 schedule = curvature_schedule(4.05, 8.05, 0.5, +1) if args.smoke else curvature_schedule(4.05, 8.45, 0.2, +1)
 packing = hcp_packing(n_x=rows, n_y=2, n_layers=3, gap=args.gap)
 defect = int(np.argmin(packing.radii))
 os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
-spacing = packing.radii.min() / voxels_for(packing, voxels)
+voxels_per_radius = solver_voxels_per_radius(packing, voxels_per_sphere_radius)
+spacing = packing.radii.min() / voxels_per_radius
 k0 = args.k0_spacings * spacing
 print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defect} at "
       f"{np.round(packing.centres[defect], 3).tolist()}, radius {packing.radii[defect]:g}; grid spacing {spacing:.3g}; "
@@ -97,7 +100,7 @@ print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defe
 
 # Drainage with fixed grains, then movable grains
 numerics = {"max_time_steps": args.max_time_steps}
-runs = drain_fixed_and_movable(packing, schedule, voxels_for(packing, voxels), args.out, [k0],
+runs = drain_fixed_and_movable(packing, schedule, voxels_per_radius, args.out, [k0],
                                args.rigid_fraction, numerics=numerics, reuse=args.reuse,
                                vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
 add_shape_measures(runs)

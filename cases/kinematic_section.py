@@ -26,7 +26,7 @@ at side 10 that fixed grains cross below the schedule's end, ``--seeds 4 6
 --seeds 3 6``.
 
 k0 is a length (largest grain step per curvature step); the default 0.1 is
-1.2 grid spacings at the default 12 voxels per unit radius (the report's
+1.2 grid spacings at the default 12 voxels per sphere radius (the report's
 grid units are unknown).
 
     python3 cases/kinematic_section.py [--out runs/kinematic_section] [--smoke] [--seeds 4 6 7]
@@ -41,7 +41,7 @@ from _findings import common_findings, print_findings  # noqa: E402
 from _options import add_seeds_argument, add_vacated_space_argument, sample_folder  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
-from _setup import reaching_plane, voxels_for  # noqa: E402
+from _setup import reaching_plane, solver_voxels_per_radius  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
@@ -51,7 +51,9 @@ parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_section", help="folder for run files and figures")
 parser.add_argument("--smoke", action="store_true", help="coarser grid, steps of 0.4")
 parser.add_argument("--side", type=float, default=10.0, help="box side in sphere radii")
-parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per unit radius (default 12; smoke 8)")
+parser.add_argument("--voxels-per-sphere-radius", type=float,
+                    help="grid nodes per radius of the spheres the section cuts, i.e. per unit length (default 12; "
+                         "smoke 8); the solver's nodes per smallest disk radius follow from it")
 parser.add_argument("--min-radius", type=float, default=0.4, help="smallest disk kept")
 parser.add_argument("--solid-fraction", type=float, default=0.62, help="of the 3D packing")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in sphere radii")
@@ -65,10 +67,10 @@ args = parser.parse_args()
 
 # The grid, the schedule and the settings, the same for every sample
 side = args.side
-voxels = args.voxels_per_radius or (8.0 if args.smoke else 12.0)
+voxels_per_sphere_radius = args.voxels_per_sphere_radius or (8.0 if args.smoke else 12.0)
 schedule = curvature_schedule(2.48, 12.08, 0.4 if args.smoke else 0.2, +1)
 numerics = {"max_time_steps": args.max_time_steps}
-spacing = 1.0 / voxels
+spacing = 1.0 / voxels_per_sphere_radius
 
 runs_by_seed, findings_by_seed = [], []
 for seed in args.seeds:
@@ -85,8 +87,8 @@ for seed in args.seeds:
           f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
 
     # Drainage with fixed grains, then movable grains for each k0
-    runs = drain_fixed_and_movable(packing, schedule, voxels_for(packing, voxels), out, args.k0,
-                                   args.rigid_fraction, numerics=numerics, reuse=args.reuse,
+    runs = drain_fixed_and_movable(packing, schedule, solver_voxels_per_radius(packing, voxels_per_sphere_radius),
+                                   out, args.k0, args.rigid_fraction, numerics=numerics, reuse=args.reuse,
                                    vacated_space=args.vacated_space, units=(args.radius_m, args.gamma))
     add_shape_measures(runs)
     print_table(runs, f"2D section of a random close pack, three disks removed at the inlet, seed {seed}")

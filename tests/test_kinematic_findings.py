@@ -36,7 +36,7 @@ from _ensemble import print_ensemble_findings  # noqa: E402
 from _findings import Finding, common_findings  # noqa: E402
 from _report import print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
-from _setup import rcp_time_step_cap, reaching_plane, voxels_for  # noqa: E402
+from _setup import rcp_time_step_cap, reaching_plane, solver_voxels_per_radius  # noqa: E402
 from lsmpqs import SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.generators import (HCP_PLANE_NORMALS, cross_section, hcp_packing, random_close_packing,  # noqa: E402
                                remove_near, triangular_lattice)
@@ -167,8 +167,8 @@ def _drain_section(tmp_path_factory, vacated_space):
     packing, _ = remove_near(cross_section(reaching_plane(spheres, 5.0), 5.0, min_radius=0.4),
                              [0.0, 5.0], 3)
     return packing, _drain(tmp_path_factory, f"section_{vacated_space}", packing,
-                           curvature_schedule(2.48, 12.08, 0.4, +1), voxels_for(packing, 8), (0.1,), 10000,
-                           vacated_space)
+                           curvature_schedule(2.48, 12.08, 0.4, +1), solver_voxels_per_radius(packing, 8), (0.1,),
+                           10000, vacated_space)
 
 
 @pytest.fixture(scope="module")
@@ -184,8 +184,8 @@ def section_water(tmp_path_factory):
 SECTION_NOT_GRADUAL = (
     "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
     "jump, and the movable grains' own breakthrough is as large: largest drop 0.175 against 0.131 here; in the "
-    "full case (12 voxels per radius, steps of 0.2) 0.126 against 0.132 for k0 = 0.1, but 0.172 for k0 = 0.2; "
-    "over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for each k0 "
+    "full case (12 voxels per sphere radius, steps of 0.2) 0.126 against 0.132 for k0 = 0.1, but 0.172 for "
+    "k0 = 0.2; over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for each k0 "
     "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2), and with the side-14 sections of seeds 3 and 6 "
     "(--side 14 --seeds 3 6) in 4 of 5")
 SECTION_NOT_WETTER = (
@@ -226,7 +226,7 @@ def test_section_movable_grains_end_wetter_when_vacated_space_fills_with_water(s
 @pytest.fixture(scope="module")
 def hcp(tmp_path_factory):
     packing = hcp_packing(n_x=3, n_y=2, n_layers=3, gap=0.2)
-    voxels = voxels_for(packing, 6)
+    voxels = solver_voxels_per_radius(packing, 6)
     return packing, _drain(tmp_path_factory, "hcp", packing, curvature_schedule(4.05, 8.05, 0.5, +1), voxels,
                            (2.0 / 6.0,), 4000)
 
