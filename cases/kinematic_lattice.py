@@ -34,7 +34,8 @@ from lsmpqs.patterns import pathways  # noqa: E402
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_lattice", help="folder for run files and figures")
 parser.add_argument("--smoke", action="store_true", help="small lattice, coarse grid, few steps (about a minute)")
-parser.add_argument("--voxels-per-radius", type=float, help="grid nodes per disk radius (default 20; smoke 10)")
+parser.add_argument("--voxels-per-radius", type=float,
+                    help="grid nodes per grain radius (the disks all have radius 1; default 20; smoke 10)")
 parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0.1: 1/h = 10; smoke 0.2)")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
