@@ -39,7 +39,7 @@ readParamsFromTable(
     n_grains=300, r_min=1e-6, seed=1, sigma_v=1e4, gamma=0.05, c0=1e4, friction_angle=30.0,
     young=1e8, density=2650.0,
     c_start=0.25, c_stop=2.5, c_step=0.25,           # curvature schedule, 1/r_min
-    voxels_per_radius=6, flow_radius_factor=0.85,
+    voxels_per_r_min=6, flow_radius_factor=0.85,     # grid spacing r_min / voxels_per_r_min
     unbalanced_tolerance=0.01, move_tolerance=0.02, max_rounds=3, max_dem_steps=60000, max_time_steps=4000,
     out="runs/fracture", cache="runs/cache", resume=0,
     progress="auto",   # heartbeat and DEM rounds as they go: auto (on a terminal), on, off
@@ -79,7 +79,7 @@ L = p.r_min
 (x0, y0), (x1, y1) = sample.packing.box / L
 packing = Packing(sample.packing.centres / L, p.flow_radius_factor * sample.packing.radii / L,
                   [[x0, y0], [x1, y1 + 0.5 * (y1 - y0)]])
-voxels = p.voxels_per_radius * p.flow_radius_factor      # per smallest flow radius: spacing r_min / voxels_per_radius
+voxels = p.voxels_per_r_min * p.flow_radius_factor      # the solver counts nodes per smallest flow radius
 grid = Grid.for_box(packing.box, packing.radii.min() / voxels)
 # gas in the three pores nearest a point one grain diameter (4 r_min) above the middle of the base:
 # pores closed by grains all round, so the gas pushes grains apart rather than lifting the sample

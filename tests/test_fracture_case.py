@@ -57,7 +57,7 @@ def step_rows(out):
 
 def smoke_table(path, **columns):
     """A one-line table (line 2) of the smoke setting with ``columns`` overridden (Python expressions)."""
-    row = {"description": "variant", "n_grains": "60", "r_min": "1e-6", "voxels_per_radius": "4", "c_start": "0.5",
+    row = {"description": "variant", "n_grains": "60", "r_min": "1e-6", "voxels_per_r_min": "4", "c_start": "0.5",
            "c_stop": "1.5", "c_step": "0.5", "max_dem_steps": "30000", "out": "'runs/variant'"}
     row.update(columns)
     path.write_text("  ".join(row) + "\n" + "  ".join(row.values()) + "\n")
