@@ -88,12 +88,11 @@ Then, with dA the quadrature weights,
 A grain with no node closer than ``FAR`` spacings to gas around it is
 skipped (its g is 0 at every point anyway).
 
-Accuracy (tests/test_forces_accuracy.py): against the closed forms of docs/physics.md on
-gas caps cut by planes, the contact line lands within a few hundredths of a
-spacing and the forces within 0.1 % at 20 nodes per radius in 2D and 0.6 %
-at 12 in 3D.  On the solver's zero-contact-angle menisci the level set itself
-puts the contact lines about a spacing into the water from where a circle of
-radius 1/C tangent to the grains would touch them.
+Accuracy: tests/test_forces_accuracy.py holds the forces on gas caps cut by
+planes to the closed forms of docs/physics.md within 1 %.  What the forces
+on the solver's own menisci are worth depends on how the level set places
+the contact line, which sits about a spacing into the water from where a
+circle of radius 1/C tangent to the grains would touch them.
 """
 from dataclasses import dataclass
 import math
