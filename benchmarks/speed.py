@@ -19,6 +19,12 @@ numba's threads, and their ratio printed.
     python3 benchmarks/speed.py [--quick] [--compare] [--only 3D|2D|3D-1000]
     python3 benchmarks/speed.py --kernel      # the time-step kernel alone, ns per node and stage
     python3 benchmarks/speed.py --throats     # 2D and 3D throats drained to their entry, CPU seconds
+    python3 benchmarks/speed.py ... --record-baseline   # this run becomes the baseline of its workloads
+
+A workload with a recorded baseline (``_baseline``: one CSV per workload in
+``benchmarks/speed_baseline/``, committed) is compared with it step by
+step: the baseline's wall time, the speed-up and the difference in Sw (or,
+for the throats, CPU seconds and the entry step), and over the schedule.
 
 Each workload (each packing, the kernel, the throats) writes its section of
 ``speed.md`` in ``--results`` (default docs/results): a run replaces the
@@ -38,7 +44,8 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 
-from _results import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
+import _baseline  # noqa: E402
+from _results import RESULTS, Column, markdown_table, printed_header, printed_row, provenance, write_page  # noqa: E402
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
 from lsmpqs.generators import random_packing  # noqa: E402
@@ -59,6 +66,9 @@ STEP_COLUMNS = [
     Column("ns/update", 9, lambda r: f"{r['ns']:.1f}"),
     Column("peak MiB", 8, lambda r: f"{r['MiB']:.0f}"), Column("B/node", 6, lambda r: f"{r['B_node']:.0f}"),
     Column(" converged", 0, lambda r: f" {r['converged']}", "<")]
+BASELINE_COLUMNS = [Column("base s", 7, lambda r: f"{r['base']:.2f}"), Column("speed-up", 8, lambda r: f"{r['ratio']:.2f}"),
+                    Column("dSw", 7, lambda r: f"{r['dSw']:.4f}")]
+BASELINE_FIELDS = ["C", "Sw", "steps", "wall", "converged"]
 
 
 def parse_args():
@@ -73,6 +83,8 @@ def parse_args():
     parser.add_argument("--throats", action="store_true",
                         help="only drain the 2D two-disk and 3D three-sphere throats to their entry (CPU s), and stop")
     parser.add_argument("--results", default=RESULTS, help="folder of speed.md")
+    parser.add_argument("--record-baseline", action="store_true",
+                        help="record this run as the baseline later runs of its workloads are compared with")
     return parser.parse_args()
 
 
@@ -92,7 +104,7 @@ def packing_workloads(quick):
 
 
 def run(name, packing, voxels, schedule, morphological_start, max_time_steps, step_done):
-    """Drain with fixed grains on ``schedule``, printing each step as it ends and passing its row to ``step_done``.
+    """Drain with fixed grains on ``schedule``, passing each step's row to ``step_done`` as it ends.
 
     Each step is ``lsmpqs.step.curvature_step``: the equilibration, then the
     forces on the grains.  Returns the solver and the wall seconds of the
@@ -111,7 +123,6 @@ def run(name, packing, voxels, schedule, morphological_start, max_time_steps, st
                "levelset": r.levelset_seconds, "reinit": r.reinit_seconds, "connect": r.connectivity_seconds,
                "forces": grain_step.forces_seconds, "ns": 1e9 * r.levelset_seconds / max(r.node_updates, 1),
                "MiB": rss / 2 ** 20, "B_node": (rss - before) / padded_nodes, "converged": r.converged}
-        print(printed_row(STEP_COLUMNS, row), flush=True)
         step_done(row)
     return solver, time.perf_counter() - started
 
@@ -143,20 +154,28 @@ def time_step_seconds(solver, curvature, thread_counts, repeats=20):
     return seconds, band.shape[0]
 
 
-def packing_section(name, packing, voxels, schedule, args, write):
-    """Drain one packing (and without the morphological start with --compare); print its notes, write its section.
+def packing_section(name, packing, voxels, schedule, args, write, workload):
+    """Drain one packing (and without the morphological start with --compare); print its rows and notes, write its section.
 
     ``write({heading: markdown})`` writes the page; it is called after every
     curvature step too, so a run stopped part-way keeps the steps it finished.
+    Steps with the morphological start are compared with the baseline of
+    ``workload`` when one is recorded (``_baseline``).
     """
     starts = (True, False) if args.compare else (True,)
     intro = (f"{voxels:g} voxels per radius, at most {args.max_time_steps} time steps per curvature step, "
              f"{numba.config.NUMBA_NUM_THREADS} numba thread(s)")
+    how, baseline = _baseline.read(workload)
+    columns = STEP_COLUMNS + (BASELINE_COLUMNS if baseline else [])
     totals, rows = {}, []
+    print(printed_header(columns), flush=True)
 
     def step_done(row):
+        if baseline:
+            _baseline.compare_steps([row], baseline if row["start"] == "morph" else [])
         rows.append(row)
-        write({name: f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n- {len(rows)} of "
+        print(printed_row(columns, row), flush=True)
+        write({name: f"{intro}\n\n{markdown_table(columns, rows)}\n\n- {len(rows)} of "
                      f"{len(starts) * len(schedule)} curvature steps done so far"})
 
     for start in starts:
@@ -170,9 +189,21 @@ def packing_section(name, packing, voxels, schedule, args, write):
     if args.compare:
         notes.append(f"{name}: marching without the morphological start {totals[False]:.1f} s, "
                      f"ratio {totals[False] / totals[True]:.2f}")
+    morph = [row for row in rows if row["start"] == "morph"]
+    if baseline:
+        notes.append(baseline_note(name, _baseline.compare_steps(morph, baseline), how))
+    if args.record_baseline:
+        notes.append(f"{name}: recorded as the baseline, {_baseline.write(workload, morph, BASELINE_FIELDS, provenance())}")
     for note in notes:
         print(note, flush=True)
-    write({name: f"{intro}\n\n{markdown_table(STEP_COLUMNS, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)})
+    write({name: f"{intro}\n\n{markdown_table(columns, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)})
+
+
+def baseline_note(name, summary, how):
+    """One line: this run against the recorded baseline (``_baseline.compare_steps``'s summary)."""
+    return (f"{name}: against the baseline ({how}): {summary['steps']} steps in {summary['wall']:.1f} s against "
+            f"{summary['base_wall']:.1f} s, speed-up {summary['base_wall'] / summary['wall']:.2f}; largest Sw "
+            f"difference {summary['max_dSw']:.4f}; every step converged in both: {summary['converged']}")
 
 
 def kernel_nanoseconds(scheme, n=90, repeats=10):
@@ -217,17 +248,28 @@ def drain_to_entry(packing, voxels, schedule, max_time_steps):
     return time.process_time() - started, steps, None
 
 
-def throats_section(max_time_steps):
-    """Drain the two throats to their entry; the printed lines are the section."""
-    lines = []
+def throats_section(args):
+    """Drain the two throats to their entry, against the recorded baseline if there is one; the printed lines are the section."""
+    how, baseline = _baseline.read("throats")
+    baseline = {b["name"]: b for b in baseline}
+    lines, rows = [], []
     for name, packing, voxels, schedule in (
             ("2D two-disk throat, half-gap 0.3 R, 16 voxels per radius, C R 2.5:4.2:0.02",
              throat_2d(1.0, 1.0, half_gap=0.3), 16, curvature_schedule(2.5, 4.2, 0.02, +1)),
             ("3D three-sphere throat, gap 0.2 R, 16 voxels per radius, C R 5.0:7.6:0.05",
              three_sphere_throat(1.0, 0.2, 16), 16, curvature_schedule(5.0, 7.6, 0.05, +1))):
-        seconds, steps, entry = drain_to_entry(packing, voxels, schedule, max_time_steps)
-        lines.append(f"{name}: {seconds:.1f} CPU s, {steps} time steps, entry step C R = {entry:.2f}")
+        seconds, steps, entry = drain_to_entry(packing, voxels, schedule, args.max_time_steps)
+        rows.append({"name": name, "seconds": seconds, "steps": steps, "entry": "none" if entry is None else f"{entry:.2f}"})
+        lines.append(f"{name}: {seconds:.1f} CPU s, {steps} time steps, entry step C R = {rows[-1]['entry']}")
+        if name in baseline:
+            base = baseline[name]
+            lines[-1] += (f"; baseline {float(base['seconds']):.1f} CPU s, speed-up {float(base['seconds']) / seconds:.2f}, "
+                          f"entry step {'the same' if base['entry'] == rows[-1]['entry'] else base['entry']}")
         print(lines[-1], flush=True)
+    if baseline:
+        lines.append(f"baseline: {how}")
+    if args.record_baseline:
+        lines.append(f"recorded as the baseline, {_baseline.write('throats', rows, list(rows[0]), provenance())}")
     return "\n".join(f"- {line}" for line in lines)
 
 
@@ -240,14 +282,13 @@ def main():
         return write_page(args.results, "speed", "Speed", ABOUT, sections, order)
 
     if args.throats:
-        page = write({THROATS_HEADING: throats_section(args.max_time_steps)})
+        page = write({THROATS_HEADING: throats_section(args)})
     elif args.kernel:
         page = write({KERNEL_HEADING: kernel_section()})
     else:
-        print(printed_header(STEP_COLUMNS), flush=True)
         for key in [args.only] if args.only else ["3D", "2D"]:
             heading, build, voxels, schedule = workloads[key]
-            packing_section(heading, build(), voxels, schedule, args, write)
+            packing_section(heading, build(), voxels, schedule, args, write, key + ("-quick" if args.quick else ""))
         page = os.path.join(args.results, "speed.md")
     print(f"\nwrote {page}", flush=True)
 
