@@ -243,7 +243,6 @@ def test_creeping_meniscus_is_not_stopped_early():
     entry (as in every 3D throat, where the balls need more than MS-P).
     Reference: speed_tolerance 1e-3 (1e-4 gives the same).  The default
     settings must find the entry no later than one 0.5 % step after it.
-    Measured: 1.025/h against 1.015/h.
     """
     packing = shifted(walled_throat_2d(half_gap=0.2), [0.0, 0.5 / THROAT_VOXELS])
     reference = creep_entry(packing, speed_tolerance=1e-3)
@@ -288,8 +287,8 @@ def test_first_step_does_not_trap_water_between_the_inlet_and_the_grains():
 
     The morphological start is documented as an accelerator: the state it
     reaches must be the level set's.  Tolerance: one node spacing of
-    meniscus motion along the interface.  Measured: Sw 0.691 with it,
-    0.568 without (136 nodes of water locked in front of the disks).
+    meniscus motion along the interface.  With the start, water in front
+    of the disks is locked that the march without it drains.
     """
     packing = walled_throat_2d(half_gap=0.5)
     with_start = quiet_solver(packing, 10, settings=settings())

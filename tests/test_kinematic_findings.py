@@ -151,11 +151,9 @@ def test_rcp3d_common_findings(rcp3d):
 
 def test_rcp3d_larger_k0_makes_the_effect_stronger(rcp3d):
     # the report (Fig. 10): drainage at lower C the faster grains move.  Whether the channels also get
-    # more compact is not checked: area per gas volume at percolation, k0 0.3 against 0.6, was 0.067 /
-    # 0.042 before the reinitialisation-trigger fix, 0.086 / 0.084 after it (0.065 / 0.084 with BLAS on
-    # one thread, before the force sums were made independent of it), 0.084 / 0.084 now; a difference
-    # in the last bits of a force decides it, and the full case does not show it either (4-seed means
-    # 0.25, 0.25, 0.27, 0.35 for k0 = 0.1, 0.2, 0.4, 0.8 R: rising from 0.4 to 0.8 on every seed)
+    # more compact is not checked: on this sample the area per gas volume at percolation of the two k0
+    # differs in the last bits of a force, and the full case does not show it either (it rises with k0
+    # from 0.4 to 0.8 R on every seed; docs/kinematic_cases.md)
     _, (fixed, small, large) = rcp3d
     assert large.entry <= small.entry < fixed.entry
     assert large.percolation <= small.percolation
@@ -183,17 +181,13 @@ def section_water(tmp_path_factory):
 
 SECTION_NOT_GRADUAL = (
     "the section's fixed grains drain in several steps of similar size (throats of several widths), not one "
-    "jump, and the movable grains' own breakthrough is as large: largest drop 0.175 against 0.131 here; in the "
-    "full case (12 voxels per sphere radius, steps of 0.2) 0.126 against 0.132 for k0 = 0.1, but 0.172 for "
-    "k0 = 0.2; over the sections of seeds 4, 6 and 7 the full case is more gradual in 2 of 3 for each k0 "
-    "(kinematic_section.py --seeds 4 6 7 --k0 0.1 0.2), and with the side-14 sections of seeds 3 and 6 "
-    "(--side 14 --seeds 3 6) in 4 of 5")
+    "jump, and on this section the movable grains' own breakthrough is a larger single drop; over several "
+    "sections the full case is more gradual on most, not all (kinematic_section.py --seeds 4 6 7, and "
+    "--side 14 --seeds 3 6; docs/kinematic_cases.md)")
 SECTION_NOT_WETTER = (
     "with the space a grain vacates filled by the fluid that touched it (PQSSolver.move_grains), movable grains "
-    "do not end wetter on this section: final Sw 0.181 against 0.203 here; in the full case 0.187 and 0.210 "
-    "(k0 = 0.1, 0.2) against 0.244, and over the sections of seeds 4, 6 and 7 in 1 of 3 for each k0 (seed 6); "
-    "with the side-14 sections of seeds 3 and 6 in 2 of 5 (side 14 seed 6 too); with vacated_space 'water' "
-    "they do (the test below)")
+    "do not end wetter on this section, and on a minority of the full case's sections only "
+    "(docs/kinematic_cases.md); with vacated_space 'water' they do (the test below)")
 
 
 def test_section_movable_grains_start_to_drain_at_lower_curvature(section):
@@ -216,8 +210,8 @@ def test_section_movable_grains_hold_more_water_at_the_end(section):
 
 def test_section_movable_grains_end_wetter_when_vacated_space_fills_with_water(section_water):
     # The crescent a grain leaves behind in gas, kept as water (vacated_space "water"), is water the gas
-    # around it traps: on the same section movable grains then end wetter, final Sw 0.215 against 0.203
-    # (0.181 with "touching", the xfail above), and they still start to drain earlier.
+    # around it traps: on the same section movable grains then end wetter than fixed ones (with "touching"
+    # they do not, the xfail above), and they still start to drain earlier.
     _, (fixed, movable) = section_water
     assert movable.final_saturation > fixed.final_saturation
     assert common_findings(fixed, movable)[0].holds

@@ -137,8 +137,8 @@ def check_entry(records, c_dry, c_wet, c0, haines):
 # spacings) has the same defect.  The finer case therefore uses 150/11 = 13.64
 # voxels per radius, where a/2 = 15 spacings and the z mirror misses by 0.02.
 def test_gap_throat_entry_is_near_msp_and_settles_under_refinement():
-    # At 10 voxels per radius the entry lies at 0.885-0.89 x MS-P, just below the band;
-    # refined to 13.6 it rises into the band: the value approaches MS-P from below.
+    # At 10 voxels per radius the entry lies just below the band; refined to 13.6 it
+    # rises into it: the value approaches MS-P from below.
     coarse = measure_entry(0.2 * R, 10)
     fine = measure_entry(0.2 * R, 150 / 11)
     check_entry(*fine)
