@@ -94,7 +94,7 @@ from _accuracy.figure import plot  # noqa: E402
 from _accuracy.scaling import scaling, throat3d_scaling  # noqa: E402
 from _accuracy.sweeps import pack3d_rows, throat2d_rows, throat3d_rows, warm_up  # noqa: E402
 from _accuracy.tables import CASE_TITLES, SCALING_HEADING, log, markdown_sections, print_tables, write_csv  # noqa: E402
-from _results import RESULTS, write_page  # noqa: E402
+from lsmpqs.pages import RESULTS, write_page  # noqa: E402
 
 CASES = ("throat2d", "throat3d", "pack3d", "scaling")
 ABOUT = """Written by `benchmarks/accuracy_cost.py`; its docstring says how each column is measured.

@@ -36,11 +36,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 sys.path.insert(0, os.path.join(HERE, "..", "cases"))
 from _findings import common_findings  # noqa: E402
-from _results import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
 from _runs import drain_fixed_and_movable  # noqa: E402
 from _setup import rcp_time_step_cap  # noqa: E402
 from lsmpqs import curvature_schedule, plot  # noqa: E402
 from lsmpqs.generators import random_close_packing  # noqa: E402
+from lsmpqs.pages import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
 
 SIDE, SOLID_FRACTION, K0, RIGID_FRACTION = 5.0, 0.6, 0.3, 0.8
 SCHEDULE = curvature_schedule(3.0, 11.0, 1.0, +1)

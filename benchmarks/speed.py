@@ -38,9 +38,9 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 
-from _results import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
 from lsmpqs import Packing, PQSSolver, SolverSettings, curvature_schedule  # noqa: E402
 from lsmpqs.levelset import SCHEMES, PaddedLayout, pqs_stage  # noqa: E402
+from lsmpqs.pages import RESULTS, Column, markdown_table, printed_header, printed_row, write_page  # noqa: E402
 from lsmpqs.generators import random_packing  # noqa: E402
 from lsmpqs.grains import FixedGrains  # noqa: E402
 from lsmpqs.step import curvature_step  # noqa: E402

@@ -1,10 +1,6 @@
-"""The benchmarks' results pages (``benchmarks/_results.py``): tables in markdown, and runs that make only some
-sections keep the others."""
-import os
-import sys
-
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks"))
-from _results import Column, markdown_table, printed_header, printed_row, read_sections, write_page  # noqa: E402
+"""The results pages the benchmarks and cases write (``lsmpqs.pages``): tables in markdown, and runs that make only
+some sections keep the others."""
+from lsmpqs.pages import Column, markdown_table, printed_header, printed_row, read_sections, write_page
 
 COLUMNS = [Column("name", 6, lambda r: r["name"], "<"), Column("mean|dSw|", 9, lambda r: f"{r['x']:.3f}")]
 ROWS = [{"name": "a", "x": 0.5}, {"name": "bb", "x": 0.25}]

@@ -3,7 +3,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from _results import printed_header, printed_row
+from lsmpqs.pages import printed_header, printed_row
 from lsmpqs import Packing, PQSSolver, SolverSettings
 from lsmpqs.generators import random_packing
 

@@ -3,7 +3,7 @@ import csv
 
 import numpy as np
 
-from _results import Column, markdown_table, printed_header, printed_row
+from lsmpqs.pages import Column, markdown_table, printed_header, printed_row
 
 CSV_COLUMNS = ["case", "knob", "value", "vpr", "scheme", "speed_tol", "step", "narrow_band", "nodes",
                "spacings_across_gap", "mirror_mismatch", "entry", "entry_low", "entry_high", "entry_err", "read_err",

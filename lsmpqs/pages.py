@@ -1,12 +1,16 @@
-"""Where the benchmarks put their results, and the tables they print and write there.
+"""Markdown result pages that scripts write section by section, each section saying how it was made.
 
-Each benchmark prints its tables as it runs and writes them as markdown into
-``docs/results/<benchmark>.md``, next to its CSV and figure, so that the doc
-pages link to the measured numbers instead of copying them.  A page is a
-title, a short text and sections; each section starts with how its numbers
-were made (the command, the date, the core count and load, the numpy and
-numba versions), so a run that makes only some sections replaces those and
-keeps the others.
+A benchmark or a case prints its tables as it runs and writes them as
+markdown into a page of ``docs/results/``, so that the doc pages link to
+the numbers the code gives instead of copying them.  A table is a list of
+``Column``s, from which both its printed form (fixed-width columns) and its
+markdown form are made.  A page is a title, a short text and sections; each
+section starts with how its numbers were made (the command, the date, the
+core count and load, the numpy and numba versions), so a run that makes
+only some sections replaces those and keeps the others.
+
+The paths are of this source checkout: the repository is the folder that
+holds the ``lsmpqs`` package, its scripts are named relative to it.
 """
 from dataclasses import dataclass
 import datetime
@@ -18,8 +22,8 @@ from typing import Callable
 import numba
 import numpy as np
 
-REPOSITORY = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-RESULTS = os.path.join(REPOSITORY, "docs", "results")
+REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(REPOSITORY, "docs", "results")           # where the scripts write their pages by default
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "NUMBA_NUM_THREADS")   # part of the command when set
 
 
@@ -29,22 +33,54 @@ class Column:
 
     title: str
     width: int
-    cell: Callable[[dict], str]
+    cell: Callable[[object], str]
     align: str = ">"
 
 
 def printed_header(columns):
-    """The title line of a table printed in fixed-width columns."""
+    """The title line of a table printed in fixed-width columns.
+
+    Parameters
+    ----------
+    columns : sequence of Column
+
+    Returns
+    -------
+    str
+    """
     return " ".join(f"{c.title:{c.align}{c.width}}" for c in columns)
 
 
 def printed_row(columns, row):
-    """One row of a table printed in fixed-width columns."""
+    """One row of a table printed in fixed-width columns.
+
+    Parameters
+    ----------
+    columns : sequence of Column
+    row : object
+        What each column's ``cell`` makes its text from.
+
+    Returns
+    -------
+    str
+    """
     return " ".join(f"{c.cell(row):{c.align}{c.width}}" for c in columns)
 
 
 def markdown_table(columns, rows):
-    """The same table as markdown, one line per row."""
+    """The same table as markdown, one line per row.
+
+    Parameters
+    ----------
+    columns : sequence of Column
+    rows : iterable
+        What the columns' ``cell`` make their text from, one per line.
+
+    Returns
+    -------
+    str
+        The table's lines; cells stripped of their padding, ``|`` escaped.
+    """
     def line(cells):
         return "| " + " | ".join(cell.strip().replace("|", "\\|") for cell in cells) + " |"
 
@@ -54,8 +90,15 @@ def markdown_table(columns, rows):
 
 
 def provenance():
-    """How this process was started and where: the command, the date, the cores and their load, numpy's and numba's
-    versions."""
+    """How this process was started and where.
+
+    Returns
+    -------
+    str
+        The command (with the thread variables that are set, the script
+        relative to the repository), the date, the cores and their load,
+        numpy's and numba's versions.
+    """
     settings = [f"{name}={os.environ[name]}" for name in THREAD_VARIABLES if name in os.environ]
     script = os.path.relpath(os.path.abspath(sys.argv[0]), REPOSITORY)
     command = " ".join(settings + ["python3", shlex.join([script] + sys.argv[1:])])
@@ -64,7 +107,17 @@ def provenance():
 
 
 def read_sections(path):
-    """The sections of a page written by ``write_page``, {heading: text}; empty if there is no page yet."""
+    """The sections of a page written by ``write_page``.
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    dict
+        {heading: text}, in the page's order; empty if there is no page yet.
+    """
     if not os.path.exists(path):
         return {}
     with open(path) as handle:
@@ -86,6 +139,7 @@ def write_page(folder, name, title, about, sections, order=()):
         {heading: markdown} of what this run measured.  Each replaces the
         section of that heading, under a line saying how it was made; the
         sections of the page this run did not make are kept as they were.
+        A section's markdown may have headings of level 3 and below.
     order : sequence of str
         The headings in the order the page shows them; others follow.
 
