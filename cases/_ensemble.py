@@ -11,16 +11,26 @@ import os
 import numpy as np
 
 from lsmpqs import plot
+from lsmpqs.pages import Column, markdown_table, printed_header, printed_row
+
+from _findings import verdict
 
 
 def report_ensemble(runs_by_sample, findings_by_sample, seeds, out, title):
-    """For several seeds: the ensemble's table, its findings and ``out/ensemble.png``; the number not reproduced."""
+    """For several seeds: print the ensemble's table and findings, draw ``out/ensemble.png``; the two as markdown.
+
+    Returns
+    -------
+    str
+        ``ensemble_text``, for the case's section of the results page.
+    """
+    samples = [f"seed {s}" for s in seeds]
     print_ensemble_table(runs_by_sample, title)
-    missing = print_ensemble_findings(findings_by_sample, [f"seed {s}" for s in seeds])
+    print_ensemble_findings(findings_by_sample, samples)
     path = os.path.join(out, "ensemble.png")
     plot_ensemble(runs_by_sample, seeds, path, f"{title}, seeds {', '.join(map(str, seeds))}")
     print(f"ensemble figure: {path}")
-    return missing
+    return ensemble_text(runs_by_sample, findings_by_sample, samples)
 
 
 SAMPLE_MEASURES = (("entry C", "entry"), ("percolation C", "percolation"), ("largest Sw drop", "largest_drop"),
@@ -33,6 +43,19 @@ def _measure(run, attribute):
     return np.nan if value is None else float(value)
 
 
+def _spread(runs, attribute):
+    """Mean +- standard deviation of ``attribute`` over one run's samples; how many have it, where some have not."""
+    values = np.array([_measure(run, attribute) for run in runs])
+    values = values[np.isfinite(values)]
+    cell = "-" if values.size == 0 else f"{values.mean():.3f} +- {values.std():.3f}"
+    return cell + (f" ({values.size})" if 0 < values.size < len(runs) else "")
+
+
+ENSEMBLE_COLUMNS = [Column("run", 22, lambda runs: runs[0].label, "<")] + [   # a row: one run in every sample
+    Column(name, 17, lambda runs, attribute=attribute: _spread(runs, attribute))
+    for name, attribute in SAMPLE_MEASURES]
+
+
 def print_ensemble_table(runs_by_sample, title):
     """Mean and standard deviation over the samples of each measure, one line per run (same order in each sample).
 
@@ -40,36 +63,49 @@ def print_ensemble_table(runs_by_sample, title):
     the count of samples that have a value is given where it is short.
     """
     print(f"\n{title}: mean +- standard deviation over {len(runs_by_sample)} samples")
-    print(f"{'run':<22} " + " ".join(f"{name:>17}" for name, _ in SAMPLE_MEASURES))
-    for position, first in enumerate(runs_by_sample[0]):
-        cells = []
-        for _, attribute in SAMPLE_MEASURES:
-            values = np.array([_measure(runs[position], attribute) for runs in runs_by_sample])
-            values = values[np.isfinite(values)]
-            cell = "-" if values.size == 0 else f"{values.mean():.3f} +- {values.std():.3f}"
-            if 0 < values.size < len(runs_by_sample):
-                cell += f" ({values.size})"
-            cells.append(f"{cell:>17}")
-        print(f"{first.label:<22} " + " ".join(cells))
+    print(printed_header(ENSEMBLE_COLUMNS))
+    for runs in zip(*runs_by_sample):
+        print(printed_row(ENSEMBLE_COLUMNS, runs))
 
 
-def print_ensemble_findings(findings_by_sample, samples):
-    """Each finding with the samples it holds in; reproduced if it holds in more than half. The number not reproduced.
+def ensemble_verdicts(findings_by_sample, samples):
+    """Each finding over the samples: (its text, the samples it holds in, reproduced: in more than half of them).
 
     ``findings_by_sample`` holds one list of Findings per sample, the same
     findings in the same order; ``samples`` names the samples (e.g. seeds).
     """
-    print(f"\nfindings of the report over {len(samples)} samples (reproduced if in more than half):")
-    missing = 0
+    verdicts = []
     for per_sample in zip(*findings_by_sample):
         holding = [str(sample) for sample, f in zip(samples, per_sample) if f.holds]
-        reproduced = 2 * len(holding) > len(samples)
-        missing += not reproduced
-        print(f"  [{'REPRODUCED' if reproduced else 'NOT REPRODUCED'} in {len(holding)} of {len(samples)}] "
-              f"{per_sample[0].text}\n      holds for: {', '.join(holding) or 'none'}")
-    total = len(findings_by_sample[0])
-    print(f"{total - missing} of {total} reproduced on the ensemble")
-    return missing
+        verdicts.append((per_sample[0].text, holding, 2 * len(holding) > len(samples)))
+    return verdicts
+
+
+def _ensemble_tally(verdicts):
+    """How many of ``ensemble_verdicts`` are reproduced, as 'n of m reproduced on the ensemble'."""
+    return f"{sum(reproduced for *_, reproduced in verdicts)} of {len(verdicts)} reproduced on the ensemble"
+
+
+def print_ensemble_findings(findings_by_sample, samples):
+    """Each finding with the samples it holds in (``ensemble_verdicts``); the number not reproduced."""
+    print(f"\nfindings of the report over {len(samples)} samples (reproduced if in more than half):")
+    verdicts = ensemble_verdicts(findings_by_sample, samples)
+    for text, holding, reproduced in verdicts:
+        print(f"  [{verdict(reproduced)} in {len(holding)} of {len(samples)}] {text}\n"
+              f"      holds for: {', '.join(holding) or 'none'}")
+    print(_ensemble_tally(verdicts))
+    return sum(not reproduced for *_, reproduced in verdicts)
+
+
+def ensemble_text(runs_by_sample, findings_by_sample, samples):
+    """The ensemble's table and findings (``print_ensemble_table``, ``print_ensemble_findings``) as markdown."""
+    verdicts = ensemble_verdicts(findings_by_sample, samples)
+    bullets = [f"- **{verdict(reproduced)} in {len(holding)} of {len(samples)}**: {text}\n"
+               f"  - holds for: {', '.join(holding) or 'none'}" for text, holding, reproduced in verdicts]
+    return "\n".join([f"Mean +- standard deviation over {len(samples)} samples:", "",
+                      markdown_table(ENSEMBLE_COLUMNS, zip(*runs_by_sample)), "",
+                      "Findings of the report over the samples (reproduced if in more than half):", ""]
+                     + bullets + ["", f"{_ensemble_tally(verdicts)}."])
 
 
 def plot_ensemble(runs_by_sample, samples, path, title):

@@ -1,4 +1,4 @@
-"""The report's findings: a behaviour, whether a case reproduced it, and what was measured.
+"""The report's findings: a behaviour, whether a case reproduced it, and what was measured; printed and as markdown.
 
 The three findings every case checks are here; a case adds its own
 (``_cracks.fracture_finding`` for the crystal's openings).
@@ -42,11 +42,26 @@ def common_findings(fixed, movable):
     ]
 
 
+def verdict(holds):
+    """REPRODUCED or NOT REPRODUCED."""
+    return "REPRODUCED" if holds else "NOT REPRODUCED"
+
+
+def tally(findings):
+    """How many of ``findings`` hold, as 'n of m reproduced'."""
+    return f"{sum(f.holds for f in findings)} of {len(findings)} reproduced"
+
+
 def print_findings(findings):
     """Print each finding as REPRODUCED or NOT REPRODUCED with its numbers; the number not reproduced."""
     print("\nfindings of the report:")
     for f in findings:
-        print(f"  [{'REPRODUCED' if f.holds else 'NOT REPRODUCED'}] {f.text}\n      {f.measured}")
-    missing = sum(not f.holds for f in findings)
-    print(f"{len(findings) - missing} of {len(findings)} reproduced")
-    return missing
+        print(f"  [{verdict(f.holds)}] {f.text}\n      {f.measured}")
+    print(tally(findings))
+    return sum(not f.holds for f in findings)
+
+
+def findings_text(findings):
+    """The findings of ``print_findings`` as markdown: a bullet each (verdict, behaviour, its numbers), the tally."""
+    bullets = [f"- **{verdict(f.holds)}**: {f.text}\n  - {f.measured}" for f in findings]
+    return "\n".join(["Findings of the report:", ""] + bullets + ["", f"{tally(findings)}."])

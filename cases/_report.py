@@ -1,27 +1,48 @@
-"""What the kinematic cases print and draw of their runs: the table of measures, the C-Sw curves, the gas."""
+"""What the kinematic cases print and draw of their runs: the table of measures, the C-Sw curves, the gas.
+
+The table is made of ``RUN_COLUMNS``, printed by ``print_table`` and written
+as markdown by ``run_table`` (the case's section of the results page,
+``_page``).
+"""
 from lsmpqs import plot
 from lsmpqs.connectivity import gas_connected_to_inlet
+from lsmpqs.pages import Column, markdown_table, printed_header, printed_row
 
 
 def fmt(value, spec=".3g"):
-    """``value`` formatted by ``spec``; None as '-', right-aligned to the spec's width."""
-    if value is not None:
-        return format(value, spec)
-    width = "".join(c for c in spec.split(".")[0] if c.isdigit())
-    return "-".rjust(int(width) if width else 1)
+    """``value`` formatted by ``spec``; None (a run without that measure) as '-'."""
+    return "-" if value is None else format(value, spec)
+
+
+RUN_COLUMNS = [   # the measures of ``_runs``' module doc, one row per Run
+    Column("run", 22, lambda r: r.label, "<"),
+    Column("entry C", 8, lambda r: fmt(r.entry, ".2f")),
+    Column("perc. C", 8, lambda r: fmt(r.percolation, ".2f")),
+    Column("max dSw", 8, lambda r: f"{r.largest_drop:.3f}"),
+    Column("at C", 6, lambda r: f"{r.largest_drop_at:.2f}"),
+    Column("final Sw", 8, lambda r: f"{r.final_saturation:.3f}"),
+    Column("area@perc", 9, lambda r: fmt(r.area_at_percolation, ".2f")),
+    Column("gas vol", 7, lambda r: f"{r.gas_volume:.1f}"),
+    Column("area/vol", 8, lambda r: fmt(r.specific_area_at_percolation, ".3f")),
+    Column("tips", 5, lambda r: f"{r.branches:d}"),
+    Column("tips/vol", 8, lambda r: f"{r.branch_density:.3f}"),
+    Column("junct", 5, lambda r: f"{r.junctions:d}"),
+    Column("unconv", 6, lambda r: f"{int((~r.converged).sum()):d}"),
+    Column("wall s", 7, lambda r: f"{r.wall_seconds:.0f}"),
+]
 
 
 def print_table(runs, title):
-    """One line per run with the measures of ``_runs``' module doc."""
+    """Print ``title`` and one line per run in the columns of ``RUN_COLUMNS``."""
     print(f"\n{title}")
-    print(f"{'run':<22} {'entry C':>8} {'perc. C':>8} {'max dSw':>8} {'at C':>6} {'final Sw':>8} "
-          f"{'area@perc':>9} {'gas vol':>7} {'area/vol':>8} {'tips':>5} {'tips/vol':>8} {'junct':>5} "
-          f"{'unconv':>6} {'wall s':>7}")
+    print(printed_header(RUN_COLUMNS))
     for r in runs:
-        print(f"{r.label:<22} {fmt(r.entry, '8.2f')} {fmt(r.percolation, '8.2f')} {r.largest_drop:8.3f} "
-              f"{r.largest_drop_at:6.2f} {r.final_saturation:8.3f} {fmt(r.area_at_percolation, '9.2f')} "
-              f"{r.gas_volume:7.1f} {fmt(r.specific_area_at_percolation, '8.3f')} {r.branches:5d} "
-              f"{r.branch_density:8.3f} {r.junctions:5d} {int((~r.converged).sum()):6d} {r.wall_seconds:7.0f}")
+        print(printed_row(RUN_COLUMNS, r))
+
+
+def run_table(runs):
+    """The table of ``print_table`` as markdown."""
+    return markdown_table(RUN_COLUMNS, runs)
 
 
 def plot_curves(runs, path, title):
