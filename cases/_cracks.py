@@ -10,6 +10,7 @@ crack plane
 import numpy as np
 
 from lsmpqs import plot
+from lsmpqs.pages import Column
 
 from _findings import Finding
 
@@ -60,6 +61,15 @@ def crack_growth(run, plane_normals):
         opened, cracks = crack_planes(run, plane_normals, index)
         rows.append((float(curvature), len(opened)) + most_crossed(cracks))
     return rows
+
+
+def growth_columns(percolation):
+    """The columns of a table of ``crack_growth``'s rows, the row at the curvature ``percolation`` marked."""
+    return [Column("C", 5, lambda row: f"{row[0]:.2f}"),
+            Column("percolation", 11, lambda row: "yes" if row[0] == percolation else ""),
+            Column("openings", 8, lambda row: f"{row[1]:d}"), Column("across", 6, lambda row: f"{row[4]:d}"),
+            Column("the most crossed gap", 32, lambda row: "" if row[3] is None else row[2], "<"),
+            Column("at", 6, lambda row: "" if row[3] is None else f"{row[3]:.3f}")]
 
 
 def fracture_finding(movable, plane_normals):

@@ -1,6 +1,8 @@
-"""The command-line options the kinematic cases share, and the folder of each sample of an ensemble (``_ensemble``)."""
+"""The command-line options the kinematic cases share, the folder of each sample of an ensemble (``_ensemble``) and
+of the results page (``_page``)."""
 import os
 
+from lsmpqs.pages import RESULTS
 from lsmpqs.vacated import VACATED_SPACE
 
 
@@ -21,3 +23,20 @@ def add_vacated_space_argument(parser):
 def sample_folder(out, seeds, seed):
     """The folder of one sample's runs: ``out`` for a single seed, ``out/seed_<seed>`` for several."""
     return out if len(seeds) == 1 else os.path.join(out, f"seed_{seed}")
+
+
+def add_results_argument(parser):
+    """``--results DIR``: where the case writes its section of the results page (``results_folder``)."""
+    parser.add_argument("--results", metavar="DIR",
+                        help="folder of the results page kinematic_cases.md, where the run writes its "
+                             "section (default docs/results; with --smoke, --out)")
+
+
+def results_folder(args):
+    """The folder of the results page: ``--results``, else docs/results, or ``--out`` for a ``--smoke`` run.
+
+    A smoke run never overwrites the committed page unless asked to.
+    """
+    if args.results is not None:
+        return args.results
+    return args.out if args.smoke else RESULTS

@@ -47,6 +47,9 @@ resolved, and their entry curvature (MS-P C R = 11.3) lies above what a
 coarse grid holds (about 1/spacing).  With the gap the lattice's windows
 enter near C R = 6.4 (MS-P), so the schedule ends at 8.45, not 13.45.
 
+It writes its tables and findings as its section of docs/results/kinematic_cases.md
+(``--results``; a ``--smoke`` run into ``--out``).
+
     python3 cases/kinematic_hcp.py [--out runs/kinematic_hcp] [--smoke] [--rows 4]
 """
 import argparse
@@ -56,9 +59,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _cracks import crack_growth, fracture_finding, plot_crack_growth  # noqa: E402
+from _cracks import crack_growth, fracture_finding, growth_columns, plot_crack_growth  # noqa: E402
 from _findings import common_findings, print_findings  # noqa: E402
-from _options import add_vacated_space_argument  # noqa: E402
+from _options import add_results_argument, add_vacated_space_argument, results_folder  # noqa: E402
+from _page import case_text, section_heading, write_case_section  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from _setup import voxels_for  # noqa: E402
@@ -66,6 +70,7 @@ from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
 from lsmpqs.generators import HCP_PLANE_NORMALS, hcp_packing  # noqa: E402
+from lsmpqs.pages import markdown_table, printed_header, printed_row  # noqa: E402
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", default="runs/kinematic_hcp", help="folder for run files and figures")
@@ -77,6 +82,7 @@ parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid s
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 add_vacated_space_argument(parser)
 add_units_arguments(parser)
+add_results_argument(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
@@ -91,9 +97,10 @@ os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
 spacing = packing.radii.min() / voxels_for(packing, voxels)
 k0 = args.k0_spacings * spacing
-print(f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defect} at "
-      f"{np.round(packing.centres[defect], 3).tolist()}, radius {packing.radii[defect]:g}; grid spacing {spacing:.3g}; "
-      f"k0 = {args.k0_spacings:g} grid spacings = {k0:.3g} radii, R_f = {args.rigid_fraction:g}")
+settings = (f"{packing.n_grains} spheres in hcp, gap {args.gap:g}; defect sphere {defect} at "
+            f"{np.round(packing.centres[defect], 3).tolist()}, radius {packing.radii[defect]:g}; grid spacing "
+            f"{spacing:.3g}; k0 = {args.k0_spacings:g} grid spacings = {k0:.3g} radii, R_f = {args.rigid_fraction:g}")
+print(settings)
 
 # Drainage with fixed grains, then movable grains
 numerics = {"max_time_steps": args.max_time_steps}
@@ -118,14 +125,20 @@ findings = common_findings(fixed, movable) + [fracture_finding(movable, HCP_PLAN
 print_findings(findings)
 
 # How the openings grew: step by step, the gap most of them cross (a crack) and what breakthrough did to it
-growth = crack_growth(movable, HCP_PLANE_NORMALS)
-print("\nopenings step by step (movable grains): C, openings, the most crossed gap and how many cross it")
-for curvature, total, name, position, crossing in growth:
-    gap = "" if position is None else f"{name} at {position:.3f}"
-    mark = "  (percolation)" if curvature == movable.percolation else ""
-    print(f"  C {curvature:5.2f}  {total:3d} openings  {crossing:3d} across {gap}{mark}")
+growth, columns = crack_growth(movable, HCP_PLANE_NORMALS), growth_columns(movable.percolation)
+growth_title = "Openings step by step (movable grains): all of them, and those across the gap most of them cross"
+print(f"\n{growth_title}\n{printed_header(columns)}")
+for row in growth:
+    print(printed_row(columns, row))
 plot_crack_growth(movable, growth, os.path.join(args.out, "openings.png"),
                   f"hcp, k0 = {args.k0_spacings:g} grid spacings, R_f = {args.rigid_fraction:g}")
+
+# The section of the results page: the settings, the runs, the findings, the openings step by step
+heading = section_heading("hcp with one defect sphere", [
+    f"{rows} rows", f"gap {args.gap:g} R", f"{voxels:g} voxels per radius", f"k0 {args.k0_spacings:g} grid spacings",
+    f"R_f {args.rigid_fraction:g}"], args.vacated_space)
+write_case_section(results_folder(args), heading, case_text(settings, schedule, args.max_time_steps, runs, findings)
+                   + f"\n\n{growth_title}:\n\n{markdown_table(columns, growth)}")
 
 # Figures: C-Sw curves; the gas in the defect's layer z = const at the first step, mid-way and at percolation
 plot_curves(runs, os.path.join(args.out, "curves.png"), "hcp with one defect, R_f = 0.8")

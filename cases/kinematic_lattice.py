@@ -12,6 +12,9 @@ k0 is a length: the largest step of a grain per curvature step (at half
 gas cover).  The report gives no unit; read as grid units of its runs, the
 default k0 = 0.1 is 2 grid spacings at the default 20 voxels per radius.
 
+Writes its table and findings as its section of docs/results/kinematic_cases.md
+(``--results``; a ``--smoke`` run into ``--out``).
+
     python3 cases/kinematic_lattice.py [--out runs/kinematic_lattice] [--smoke]
 """
 import argparse
@@ -22,7 +25,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _findings import Finding, common_findings, print_findings  # noqa: E402
-from _options import add_vacated_space_argument  # noqa: E402
+from _options import add_results_argument, add_vacated_space_argument, results_folder  # noqa: E402
+from _page import case_text, section_heading, write_case_section  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from lsmpqs.outputs import add_units_arguments  # noqa: E402
@@ -40,6 +44,7 @@ parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinemati
 parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
 add_vacated_space_argument(parser)
 add_units_arguments(parser)
+add_results_argument(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
@@ -56,9 +61,10 @@ defect = rows // 2                                 # disk M: column 0 is listed 
 os.makedirs(args.out, exist_ok=True)
 write_text(os.path.join(args.out, "packing.txt"), packing)
 spacing = 1.0 / voxels
-print(f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M = disk {defect} offset by "
-      f"{half_gap:g} along y; grid spacing {spacing:g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
-      f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
+settings = (f"{packing.n_grains} disks, h = {half_gap:g} (1/h = {1 / half_gap:.3g}), M = disk {defect} offset by "
+            f"{half_gap:g} along y; grid spacing {spacing:g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
+            f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
+print(settings)
 
 # Drainage with fixed grains, then movable grains for each k0
 numerics = {"max_time_steps": args.max_time_steps}
@@ -103,6 +109,12 @@ for r in movable:
         f"y = {y.min():.2f}-{y.max():.2f} (M at y = {packing.centres[defect, 1]:.2f}); fixed grains reach that line "
         f"at C = {next((fixed.curvature[i] for i in range(len(fixed.curvature)) if fixed.gas(i)[line].any()), None)}"))
 print_findings(findings)
+
+# The section of the results page: the settings, the runs and the findings
+heading = section_heading("triangular lattice", [
+    f"half-gap {half_gap:g} R", f"{voxels:g} voxels per radius", f"k0 {', '.join(f'{k:g}' for k in args.k0)} R",
+    f"R_f {args.rigid_fraction:g}"], args.vacated_space)
+write_case_section(results_folder(args), heading, case_text(settings, schedule, args.max_time_steps, runs, findings))
 
 # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
 plot_curves(runs, os.path.join(args.out, "curves.png"), "triangular lattice, one offset disk")

@@ -29,6 +29,9 @@ path; ``--seeds 1 2 3`` drains a sample per seed and adds the ensemble:
 each finding with the seeds it holds for (reproduced if more than half),
 mean and spread of the measures, and ``ensemble.png``.
 
+It writes its tables and findings (each seed's and the ensemble's) as its section of
+docs/results/kinematic_cases.md (``--results``; a ``--smoke`` run into ``--out``).
+
     python3 cases/kinematic_rcp3d.py [--out runs/kinematic_rcp3d] [--smoke] [--k0 0.1 0.2 0.4 0.8] [--seeds 1 2 3]
 """
 import argparse
@@ -40,7 +43,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _ensemble import report_ensemble  # noqa: E402
 from _findings import Finding, common_findings, print_findings  # noqa: E402
-from _options import add_seeds_argument, add_vacated_space_argument, sample_folder  # noqa: E402
+from _options import (add_results_argument, add_seeds_argument, add_vacated_space_argument,  # noqa: E402
+                      results_folder, sample_folder)
+from _page import case_text, samples_text, section_heading, seeds_setting, write_case_section  # noqa: E402
 from _report import fmt, plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from _setup import rcp_time_step_cap  # noqa: E402
@@ -60,6 +65,7 @@ parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of th
 add_vacated_space_argument(parser)
 add_units_arguments(parser)
 add_seeds_argument(parser, default=1)
+add_results_argument(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int,
                     help="cap per equilibration (default 160 x voxels-per-radius^2, 4000 at 5: the time step "
@@ -122,17 +128,18 @@ schedule = curvature_schedule(3.0, 11.0, 1.0, +1) if args.smoke else curvature_s
 numerics = {"max_time_steps": args.max_time_steps or rcp_time_step_cap(voxels)}
 spacing = 1.0 / voxels
 
-runs_by_seed, findings_by_seed = [], []
+runs_by_seed, findings_by_seed, texts = [], [], []
 for seed in args.seeds:
     out = sample_folder(args.out, args.seeds, seed)
     packing = random_close_packing(side, 3, solid_fraction=args.solid_fraction, seed=seed)
     os.makedirs(out, exist_ok=True)
     write_text(os.path.join(out, "packing.txt"), packing)
     inside = int(np.all((packing.centres >= 0) & (packing.centres <= side), axis=1).sum())
-    print(f"\n=== {inside} spheres centred in a cube of side {side:g} (+{packing.n_grains - inside} periodic images "
-          f"reaching in), solid fraction {args.solid_fraction:g}, seed {seed}; grid spacing {spacing:.3g}; "
-          f"k0 = {', '.join(f'{k:g}' for k in k0s)} (= {', '.join(f'{k / spacing:.3g}' for k in k0s)} grid "
-          f"spacings), R_f = {args.rigid_fraction:g}")
+    settings = (f"{inside} spheres centred in a cube of side {side:g} (+{packing.n_grains - inside} periodic "
+                f"images reaching in), solid fraction {args.solid_fraction:g}, seed {seed}; grid spacing "
+                f"{spacing:.3g}; k0 = {', '.join(f'{k:g}' for k in k0s)} (= "
+                f"{', '.join(f'{k / spacing:.3g}' for k in k0s)} grid spacings), R_f = {args.rigid_fraction:g}")
+    print(f"\n=== {settings}")
 
     # Drainage with fixed grains, then movable grains for each k0
     runs = drain_fixed_and_movable(packing, schedule, voxels, out, k0s, args.rigid_fraction,
@@ -144,14 +151,22 @@ for seed in args.seeds:
     print_findings(findings)
     runs_by_seed.append(runs)
     findings_by_seed.append(findings)
+    texts.append(case_text(settings, schedule, numerics["max_time_steps"], runs, findings))
 
     # Figures: C-Sw curves; the gas in the mid-plane z = side / 2 at the first step, mid-way and at percolation
     plot_curves(runs, os.path.join(out, "curves.png"), f"3D random close pack, R_f = 0.8, seed {seed}")
     plot_configurations(runs, os.path.join(out, "configurations.png"), section_axis=2)
     print(f"run files and figures in {out}/ (curves.png, configurations.png: mid-plane z = {side / 2:g})")
 
+ensemble = None
 if len(args.seeds) == 1:
     print("one sample: its gas path decides the wetter end and the trend with k0 by a step or two; "
           "--seeds 1 2 3 4 5 drains an ensemble (20 to 50 minutes a seed on one thread)")
 else:
-    report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
+    ensemble = report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "3D random close pack, R_f = 0.8")
+
+# The section of the results page: each seed's settings, runs and findings, and the ensemble's
+heading = section_heading("3D random close pack", [
+    f"side {side:g} R", f"{voxels:g} voxels per radius", seeds_setting(args.seeds),
+    f"k0 {', '.join(f'{k:g}' for k in k0s)} R", f"R_f {args.rigid_fraction:g}"], args.vacated_space)
+write_case_section(results_folder(args), heading, samples_text(args.seeds, texts, ensemble))

@@ -29,6 +29,9 @@ k0 is a length (largest grain step per curvature step); the default 0.1 is
 1.2 grid spacings at the default 12 voxels per unit radius (the report's
 grid units are unknown).
 
+It writes its tables and findings (each seed's and the ensemble's) as its section of
+docs/results/kinematic_cases.md (``--results``; a ``--smoke`` run into ``--out``).
+
     python3 cases/kinematic_section.py [--out runs/kinematic_section] [--smoke] [--seeds 4 6 7]
 """
 import argparse
@@ -38,7 +41,9 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _ensemble import report_ensemble  # noqa: E402
 from _findings import common_findings, print_findings  # noqa: E402
-from _options import add_seeds_argument, add_vacated_space_argument, sample_folder  # noqa: E402
+from _options import (add_results_argument, add_seeds_argument, add_vacated_space_argument,  # noqa: E402
+                      results_folder, sample_folder)
+from _page import case_text, samples_text, section_heading, seeds_setting, write_case_section  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from _setup import reaching_plane, voxels_for  # noqa: E402
@@ -59,6 +64,7 @@ parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of th
 add_vacated_space_argument(parser)
 add_units_arguments(parser)
 add_seeds_argument(parser, default=7)
+add_results_argument(parser)
 parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
@@ -70,7 +76,7 @@ schedule = curvature_schedule(2.48, 12.08, 0.4 if args.smoke else 0.2, +1)
 numerics = {"max_time_steps": args.max_time_steps}
 spacing = 1.0 / voxels
 
-runs_by_seed, findings_by_seed = [], []
+runs_by_seed, findings_by_seed, texts = [], [], []
 for seed in args.seeds:
     # The section: mid-plane of a periodic dense pack, three disks removed at the middle of the inlet face
     out = sample_folder(args.out, args.seeds, seed)
@@ -79,10 +85,12 @@ for seed in args.seeds:
     packing, removed = remove_near(section, [0.0, side / 2.0], 3)
     os.makedirs(out, exist_ok=True)
     write_text(os.path.join(out, "packing.txt"), packing)
-    print(f"\n=== {spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed {seed}) -> "
-          f"{section.n_grains} disks of radius {section.radii.min():.2f}-{section.radii.max():.2f}; removed "
-          f"{removed.tolist()} at the inlet; grid spacing {spacing:.3g}; k0 = {', '.join(f'{k:g}' for k in args.k0)} "
-          f"(= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} grid spacings), R_f = {args.rigid_fraction:g}")
+    settings = (f"{spheres.n_grains} spheres (solid fraction {args.solid_fraction:g}, seed {seed}) -> "
+                f"{section.n_grains} disks of radius {section.radii.min():.2f}-{section.radii.max():.2f}; removed "
+                f"{removed.tolist()} at the inlet; grid spacing {spacing:.3g}; "
+                f"k0 = {', '.join(f'{k:g}' for k in args.k0)} (= {', '.join(f'{k / spacing:.3g}' for k in args.k0)} "
+                f"grid spacings), R_f = {args.rigid_fraction:g}")
+    print(f"\n=== {settings}")
 
     # Drainage with fixed grains, then movable grains for each k0
     runs = drain_fixed_and_movable(packing, schedule, voxels_for(packing, voxels), out, args.k0,
@@ -96,11 +104,19 @@ for seed in args.seeds:
     print_findings(findings)
     runs_by_seed.append(runs)
     findings_by_seed.append(findings)
+    texts.append(case_text(settings, schedule, args.max_time_steps, runs, findings))
 
     # Figures: C-Sw curves; gas at the first step, mid-way and at percolation
     plot_curves(runs, os.path.join(out, "curves.png"), f"section of a random close pack, seed {seed}")
     plot_configurations(runs, os.path.join(out, "configurations.png"))
     print(f"run files and figures in {out}/ (curves.png, configurations.png)")
 
+ensemble = None
 if len(args.seeds) > 1:
-    report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "section of a random close pack")
+    ensemble = report_ensemble(runs_by_seed, findings_by_seed, args.seeds, args.out, "section of a random close pack")
+
+# The section of the results page: each seed's settings, runs and findings, and the ensemble's
+heading = section_heading("2D section of a random close pack", [
+    f"side {side:g} R", f"{voxels:g} voxels per radius", seeds_setting(args.seeds),
+    f"k0 {', '.join(f'{k:g}' for k in args.k0)} R", f"R_f {args.rigid_fraction:g}"], args.vacated_space)
+write_case_section(results_folder(args), heading, samples_text(args.seeds, texts, ensemble))
