@@ -119,6 +119,6 @@ if len(args.seeds) > 1:
 
 # The section of the results page: each seed's settings, runs and findings, and the ensemble's
 heading = section_heading("2D section of a random close pack", [
-    f"side {side:g} R", f"{voxels:g} voxels per radius", seeds_setting(args.seeds),
+    f"side {side:g} R", f"{voxels_per_sphere_radius:g} voxels per sphere radius", seeds_setting(args.seeds),
     f"k0 {', '.join(f'{k:g}' for k in args.k0)} R", f"R_f {args.rigid_fraction:g}"], args.vacated_space)
 write_case_section(results_folder(args), heading, samples_text(args.seeds, texts, ensemble))
