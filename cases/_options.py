@@ -2,8 +2,19 @@
 of the results page (``_page``)."""
 import os
 
+from lsmpqs.outputs import add_units_arguments
 from lsmpqs.pages import RESULTS
 from lsmpqs.vacated import VACATED_SPACE
+
+
+def add_case_arguments(parser):
+    """The options every kinematic case takes alike: the rule's R_f, what fills vacated space, the units, the
+    results page, reusing finished runs."""
+    parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
+    add_vacated_space_argument(parser)
+    add_units_arguments(parser)
+    add_results_argument(parser)
+    parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 
 
 def add_seeds_argument(parser, default):

@@ -61,12 +61,11 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _cracks import crack_growth, fracture_finding, growth_columns, plot_crack_growth  # noqa: E402
 from _findings import common_findings, print_findings  # noqa: E402
-from _options import add_results_argument, add_vacated_space_argument, results_folder  # noqa: E402
+from _options import add_case_arguments, results_folder  # noqa: E402
 from _page import case_text, section_heading, write_case_section  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from _setup import solver_voxels_per_radius  # noqa: E402
-from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
 from lsmpqs.generators import HCP_PLANE_NORMALS, hcp_packing  # noqa: E402
@@ -81,11 +80,7 @@ parser.add_argument("--voxels-per-sphere-radius", type=float,
                          "the solver's nodes per smallest radius, the defect sphere's, follow from it")
 parser.add_argument("--gap", type=float, default=0.2, help="gap between neighbouring spheres, in radii")
 parser.add_argument("--k0-spacings", type=float, default=2.0, help="k0 in grid spacings of this run (report: 2)")
-parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-add_vacated_space_argument(parser)
-add_units_arguments(parser)
-add_results_argument(parser)
-parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
+add_case_arguments(parser)
 parser.add_argument("--max-time-steps", type=int, default=4000, help="cap per equilibration")
 args = parser.parse_args()
 

@@ -25,11 +25,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _findings import Finding, common_findings, print_findings  # noqa: E402
-from _options import add_results_argument, add_vacated_space_argument, results_folder  # noqa: E402
+from _options import add_case_arguments, results_folder  # noqa: E402
 from _page import case_text, section_heading, write_case_section  # noqa: E402
 from _report import plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
-from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
 from lsmpqs.generators import triangular_lattice  # noqa: E402
@@ -42,11 +41,7 @@ parser.add_argument("--voxels-per-radius", type=float,
                     help="grid nodes per grain radius (the disks all have radius 1; default 20; smoke 10)")
 parser.add_argument("--half-gap", type=float, help="throat half-gap h (default 0.1: 1/h = 10; smoke 0.2)")
 parser.add_argument("--k0", type=float, nargs="+", default=[0.1], help="kinematic k0, lengths in disk radii")
-parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-add_vacated_space_argument(parser)
-add_units_arguments(parser)
-add_results_argument(parser)
-parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
+add_case_arguments(parser)
 parser.add_argument("--max-time-steps", type=int, default=10000, help="cap per equilibration")
 args = parser.parse_args()
 

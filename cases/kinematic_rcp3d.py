@@ -43,13 +43,11 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _ensemble import report_ensemble  # noqa: E402
 from _findings import Finding, common_findings, print_findings  # noqa: E402
-from _options import (add_results_argument, add_seeds_argument, add_vacated_space_argument,  # noqa: E402
-                      results_folder, sample_folder)
+from _options import add_case_arguments, add_seeds_argument, results_folder, sample_folder  # noqa: E402
 from _page import case_text, samples_text, section_heading, seeds_setting, write_case_section  # noqa: E402
 from _report import fmt, plot_configurations, plot_curves, print_table  # noqa: E402
 from _runs import add_shape_measures, drain_fixed_and_movable  # noqa: E402
 from _setup import rcp_time_step_cap  # noqa: E402
-from lsmpqs.outputs import add_units_arguments  # noqa: E402
 from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.packing import write_text  # noqa: E402
 from lsmpqs.generators import random_close_packing  # noqa: E402
@@ -62,12 +60,8 @@ parser.add_argument("--voxels-per-radius", type=float,
                     help="grid nodes per grain radius (the spheres all have radius 1; default 5)")
 parser.add_argument("--solid-fraction", type=float, default=0.6)
 parser.add_argument("--k0", type=float, nargs="+", help="kinematic k0, lengths in radii (default 0.1 0.2 0.4 0.8; smoke 0.3)")
-parser.add_argument("--rigid-fraction", type=float, default=0.8, help="R_f of the kinematic rule")
-add_vacated_space_argument(parser)
-add_units_arguments(parser)
+add_case_arguments(parser)
 add_seeds_argument(parser, default=1)
-add_results_argument(parser)
-parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
 parser.add_argument("--max-time-steps", type=int,
                     help="cap per equilibration (default 160 x voxels-per-radius^2, 4000 at 5: the time step "
                          "scales with the spacing squared)")

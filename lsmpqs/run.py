@@ -104,12 +104,7 @@ def drain(packing, schedule, voxels_per_radius, out, scene=None, numerics=None, 
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
                        trapping=scene.trapping, initial_gas=initial_gas)
     check_pore_space(solver)
-    run_file = RunFile.create(out, solver, "drainage", schedule, grains, field_stride, scene)
-    try:
-        run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
-    finally:
-        run_file.close()
-    return Results.read(out)
+    return _recorded_run(out, solver, "drainage", schedule, grains, field_stride, scene, progress, heartbeat)
 
 
 def resume(path, progress=True, heartbeat=None):
@@ -158,7 +153,12 @@ def imbibe(source, schedule, out, progress=True, field_stride=1, heartbeat=None)
     # the grains rest where drainage left them
     grains = FixedGrains(*(getattr(drainage_grains, f.name) for f in fields(FixedGrains)))
     scene = None if scene is None else replace(Scene.from_json(scene), mobility="fixed")
-    run_file = RunFile.create(out, solver, "imbibition", schedule, grains, field_stride, scene)
+    return _recorded_run(out, solver, "imbibition", schedule, grains, field_stride, scene, progress, heartbeat)
+
+
+def _recorded_run(out, solver, process, schedule, grains, field_stride, scene, progress, heartbeat):
+    """Run ``schedule`` into the new run file ``out`` (closed whatever happens); returns its ``Results``."""
+    run_file = RunFile.create(out, solver, process, schedule, grains, field_stride, scene)
     try:
         run_schedule(solver, schedule, run_file, progress, grains=grains, heartbeat=heartbeat)
     finally:
