@@ -69,6 +69,7 @@ STEP_COLUMNS = [
 BASELINE_COLUMNS = [Column("base s", 7, lambda r: f"{r['base']:.2f}"), Column("speed-up", 8, lambda r: f"{r['ratio']:.2f}"),
                     Column("dSw", 7, lambda r: f"{r['dSw']:.4f}")]
 BASELINE_FIELDS = ["C", "Sw", "steps", "wall", "converged"]
+FIXED_GRAINS = FixedGrains()   # every workload drains with fixed grains, forces measured
 
 
 def parse_args():
@@ -116,7 +117,7 @@ def run(name, packing, voxels, schedule, morphological_start, max_time_steps, st
     started = time.perf_counter()
     padded_nodes = np.prod(solver.layout.padded_shape)
     for curvature in schedule:
-        r, grain_step = curvature_step(solver, curvature, FixedGrains())
+        r, grain_step = curvature_step(solver, curvature, FIXED_GRAINS)
         rss = peak_rss_bytes()
         row = {"case": name, "start": "morph" if morphological_start else "march", "C": r.curvature,
                "Sw": r.water_saturation, "steps": r.time_steps, "wall": r.wall_seconds,
@@ -241,7 +242,7 @@ def drain_to_entry(packing, voxels, schedule, max_time_steps):
     solver = PQSSolver(packing, voxels, settings=SolverSettings(max_time_steps=max_time_steps))
     started, steps = time.process_time(), 0
     for curvature in schedule:
-        record = curvature_step(solver, curvature, FixedGrains())[0]
+        record = curvature_step(solver, curvature, FIXED_GRAINS)[0]
         steps += record.time_steps
         if record.percolated:
             return time.process_time() - started, steps, record.curvature
