@@ -25,6 +25,9 @@ A workload with a recorded baseline (``_baseline``: one CSV per workload in
 ``benchmarks/speed_baseline/``, committed) is compared with it step by
 step: the baseline's wall time, the speed-up and the difference in Sw (or,
 for the throats, CPU seconds and the entry step), and over the schedule.
+The speed-ups are this machine's against the recording one's; a fixed
+workload timed on both (``_baseline.machine_seconds``) says how much of a
+speed-up is the machine's.
 
 Each workload (each packing, the kernel, the throats) writes its section of
 ``speed.md`` in ``--results`` (default docs/results): a run replaces the
@@ -155,18 +158,19 @@ def time_step_seconds(solver, curvature, thread_counts, repeats=20):
     return seconds, band.shape[0]
 
 
-def packing_section(name, packing, voxels, schedule, args, write, workload):
+def packing_section(name, packing, voxels, schedule, args, write, workload, machine):
     """Drain one packing (and without the morphological start with --compare); print its rows and notes, write its section.
 
     ``write({heading: markdown})`` writes the page; it is called after every
     curvature step too, so a run stopped part-way keeps the steps it finished.
     Steps with the morphological start are compared with the baseline of
-    ``workload`` when one is recorded (``_baseline``).
+    ``workload`` when one is recorded (``_baseline``); ``machine`` is
+    ``_baseline.machine_seconds()`` on this machine.
     """
     starts = (True, False) if args.compare else (True,)
     intro = (f"{voxels:g} voxels per radius, at most {args.max_time_steps} time steps per curvature step, "
              f"{numba.config.NUMBA_NUM_THREADS} numba thread(s)")
-    how, baseline = _baseline.read(workload)
+    how, recorded_machine, baseline = _baseline.read(workload)
     columns = STEP_COLUMNS + (BASELINE_COLUMNS if baseline else [])
     totals, rows = {}, []
     print(printed_header(columns), flush=True)
@@ -193,8 +197,10 @@ def packing_section(name, packing, voxels, schedule, args, write, workload):
     morph = [row for row in rows if row["start"] == "morph"]
     if baseline:
         notes.append(baseline_note(name, _baseline.compare_steps(morph, baseline), how))
+        notes.append(f"{name}: {_baseline.machine_note(recorded_machine, machine)}")
     if args.record_baseline:
-        notes.append(f"{name}: recorded as the baseline, {_baseline.write(workload, morph, BASELINE_FIELDS, provenance())}")
+        recorded = _baseline.write(workload, morph, BASELINE_FIELDS, provenance(), machine)
+        notes.append(f"{name}: recorded as the baseline, {recorded}")
     for note in notes:
         print(note, flush=True)
     write({name: f"{intro}\n\n{markdown_table(columns, rows)}\n\n" + "\n".join(f"- {note}" for note in notes)})
@@ -249,9 +255,12 @@ def drain_to_entry(packing, voxels, schedule, max_time_steps):
     return time.process_time() - started, steps, None
 
 
-def throats_section(args):
-    """Drain the two throats to their entry, against the recorded baseline if there is one; the printed lines are the section."""
-    how, baseline = _baseline.read("throats")
+def throats_section(args, machine):
+    """Drain the two throats to their entry, against the recorded baseline if there is one; the printed lines are the section.
+
+    ``machine`` is ``_baseline.machine_seconds()`` on this machine.
+    """
+    how, recorded_machine, baseline = _baseline.read("throats")
     baseline = {b["name"]: b for b in baseline}
     lines, rows = [], []
     for name, packing, voxels, schedule in (
@@ -268,9 +277,9 @@ def throats_section(args):
                           f"entry step {'the same' if base['entry'] == rows[-1]['entry'] else base['entry']}")
         print(lines[-1], flush=True)
     if baseline:
-        lines.append(f"baseline: {how}")
+        lines.append(f"baseline: {how}; {_baseline.machine_note(recorded_machine, machine)}")
     if args.record_baseline:
-        lines.append(f"recorded as the baseline, {_baseline.write('throats', rows, list(rows[0]), provenance())}")
+        lines.append(f"recorded as the baseline, {_baseline.write('throats', rows, list(rows[0]), provenance(), machine)}")
     return "\n".join(f"- {line}" for line in lines)
 
 
@@ -282,14 +291,17 @@ def main():
     def write(sections):
         return write_page(args.results, "speed", "Speed", ABOUT, sections, order)
 
+    machine = _baseline.machine_seconds()
+    print(f"machine seconds (benchmarks/_baseline.machine_seconds): {machine:.3f}", flush=True)
     if args.throats:
-        page = write({THROATS_HEADING: throats_section(args)})
+        page = write({THROATS_HEADING: throats_section(args, machine)})
     elif args.kernel:
         page = write({KERNEL_HEADING: kernel_section()})
     else:
         for key in [args.only] if args.only else ["3D", "2D"]:
             heading, build, voxels, schedule = workloads[key]
-            packing_section(heading, build(), voxels, schedule, args, write, key + ("-quick" if args.quick else ""))
+            packing_section(heading, build(), voxels, schedule, args, write, key + ("-quick" if args.quick else ""),
+                            machine)
         page = os.path.join(args.results, "speed.md")
     print(f"\nwrote {page}", flush=True)
 
