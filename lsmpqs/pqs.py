@@ -142,6 +142,7 @@ class PQSSolver:
         self._lower, self._upper = lower, upper
         self._phi = self.layout.pad(phi)
         self._phases_without_news = None  # see _update_trapping
+        self._connected_gas = None
         self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
 
     def source_nodes(self):
@@ -275,15 +276,21 @@ class PQSSolver:
         The labelling is skipped, with the same answer, when the phases
         (the signs of phi) are node for node those of the last check that
         found nothing new and nothing was installed since: the same
-        phases, grains and locks have the same connected parts.
+        phases, grains and locks have the same connected parts.  The gas
+        alone is not labelled while it only grows from the gas found
+        connected at such a check (``trapping.gas_stays_connected``).
         """
         phi = self.layout.interior(self._phi)
         phases = (phi < 0, phi > 0)
         if self._phases_without_news is not None and all(
                 np.array_equal(a, b) for a, b in zip(phases, self._phases_without_news)):
             return False
+        label_gas = self._connected_gas is None or not trapping.gas_stays_connected(
+            phases[0], self._connected_gas, self.gas_lock)
         new_water, new_gas = trapping.newly_trapped(phases, self.psi, self.outlet, self.source_nodes(),
-                                                    self.water_lock, self.gas_lock)
+                                                    self.water_lock, self.gas_lock, label_gas)
+        if not new_gas.any():
+            self._connected_gas = phases[0]
         if not (new_water.any() or new_gas.any()):
             self._phases_without_news = phases
             return False

@@ -18,6 +18,7 @@ Grid: 16 voxels per smallest radius 0.8, spacing 0.05: h = 4 spacings, the
 from functools import lru_cache
 
 import numpy as np
+import pytest
 from scipy import ndimage
 
 from lsmpqs import Packing, PQSSolver
@@ -33,6 +34,7 @@ VOXELS = 16
 HALF_GAP = 0.2                                   # top throat: 2 - 2 * 0.8 = 0.4 wide
 SIDE_GAP = 2.0 - 1.05 - 0.8                      # 0.15 wide
 SCHEDULE = (1.0, 2.0, 3.0, 4.0, 4.6, 5.2, 5.6, 6.0, 7.0, 8.0)
+IMBIBITION = (4.0, 2.0, 1.0)                     # after SCHEDULE[:7], into the pocket
 BELOW_ENTRY, ABOVE_ENTRY = 4.6, 5.2              # 8 % below and 4 % above 1/h
 
 
@@ -123,35 +125,40 @@ def test_trapping_keeps_the_saturation_higher():
     assert sw_trapped >= sw_free + 0.5 * share
 
 
-def test_trapping_checks_skipped_on_unchanged_phases_give_the_same_run(monkeypatch):
-    """The labelling skipped when the phases are those of the last check without news (PQSSolver._update_trapping).
+@pytest.mark.parametrize("labelling", ["water_connected_to_outlet", "gas_connected_to_inlet"])
+def test_trapping_checks_skipped_give_the_same_run(monkeypatch, labelling):
+    """The labellings skipped by PQSSolver._update_trapping change nothing.
 
-    Bit for bit the same fields, locks and records as a run that labels at
-    every check; and it does skip (fewer labellings), or this test could not fail.
+    Both are skipped when the phases are those of the last check without
+    news, the gas's also while it only grows from connected gas.  Over a
+    drainage into the pocket and an imbibition back (where the gas
+    retreats and must be labelled), bit for bit the same fields, locks and
+    records as a run that labels both at every check; and each labelling
+    is skipped (fewer calls), or this test could not fail.
     """
     import lsmpqs.trapping
 
     calls = {"count": 0}
-    label = lsmpqs.trapping.water_connected_to_outlet
+    label = getattr(lsmpqs.trapping, labelling)
 
     def counted(*args):
         calls["count"] += 1
         return label(*args)
 
-    monkeypatch.setattr(lsmpqs.trapping, "water_connected_to_outlet", counted)
+    monkeypatch.setattr(lsmpqs.trapping, labelling, counted)
     results = {}
     for skipping in (True, False):
         calls["count"] = 0
         solver, _ = make_solver(trapping=True)
         if not skipping:
             solver._update_trapping = _without_skip(solver)
-        records = [solver.equilibrate(c) for c in SCHEDULE[:6]]
+        records = [solver.equilibrate(c) for c in SCHEDULE[:7] + IMBIBITION]
         results[skipping] = (solver.state(), [(r.water_saturation, r.time_steps) for r in records], calls["count"])
     (state, records, labelled), (state_all, records_all, labelled_all) = results[True], results[False]
     for name in state:
         assert np.array_equal(state[name], state_all[name]), name
     assert records == records_all
-    print(f"\nlabellings: {labelled} with the skip, {labelled_all} without")
+    print(f"\n{labelling}: {labelled} calls with the skips, {labelled_all} without")
     assert labelled < labelled_all
 
 
@@ -160,8 +167,37 @@ def _without_skip(solver):
 
     def every_time():
         solver._phases_without_news = None
+        solver._connected_gas = None
         return update()
     return every_time
+
+
+def test_gas_is_known_connected_only_when_it_grew_from_unlocked_connected_gas():
+    """gas_stays_connected: True only for growth by face neighbours of unlocked gas, else a labelling decides."""
+    from lsmpqs.trapping import gas_stays_connected
+
+    labelled = np.zeros((6, 7), dtype=bool)
+    labelled[:, :2] = True                 # connected gas along the inlet face x-
+    unlocked = np.full(labelled.shape, np.inf)
+    grown = labelled.copy()
+    grown[2, 2] = grown[3, 2] = grown[5, 2] = True
+    assert gas_stays_connected(labelled, labelled, unlocked)
+    assert gas_stays_connected(grown, labelled, unlocked)
+    retreated = grown.copy()
+    retreated[0, 1] = False
+    assert not gas_stays_connected(retreated, labelled, unlocked)
+    apart = grown.copy()
+    apart[2, 4] = True                     # no face neighbour in the connected gas
+    assert not gas_stays_connected(apart, labelled, unlocked)
+    chained = grown.copy()
+    chained[2, 3] = True                   # touches only gas added since: only a labelling can tell
+    assert not gas_stays_connected(chained, labelled, unlocked)
+    locked = unlocked.copy()
+    locked[2, 1] = -1.0                    # (2, 2) touches only locked gas
+    assert not gas_stays_connected(grown, labelled, locked)
+    wrapped = labelled.copy()
+    wrapped[2, 6] = True                   # next to (3, 0) in flat order only, across the array's edge
+    assert not gas_stays_connected(wrapped, labelled, unlocked)
 
 
 def test_dilation_and_connectivity_are_scipys_reference_operations():
