@@ -33,9 +33,9 @@ def path(workload):
 def machine_seconds(repeats=5):
     """Seconds of a fixed workload that does not use lsmpqs: the fastest of ``repeats``.
 
-    Labelling, sorting and filtering a seeded 96^3 field, on one thread: the
-    memory traffic and branchy loops of the solver's kernels, in numpy and
-    scipy, which stay the same while the solver changes.
+    Labelling, sorting and filtering a seeded 96^3 field, on one thread:
+    memory traffic and branchy loops as in the solver's kernels, but in
+    numpy and scipy, which stay the same while the solver changes.
     """
     field = np.random.default_rng(0).random((96, 96, 96))
     best = math.inf

@@ -277,8 +277,8 @@ class PQSSolver:
         (the signs of phi) are node for node those of the last check that
         found nothing new and nothing was installed since: the same
         phases, grains and locks have the same connected parts.  The gas
-        alone is not labelled while it only grows from the gas found
-        connected at such a check (``trapping.gas_stays_connected``).
+        alone is not labelled while it only grows from the gas the last
+        labelling found connected (``trapping.gas_stays_connected``).
         """
         phi = self.layout.interior(self._phi)
         phases = (phi < 0, phi > 0)
