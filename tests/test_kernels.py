@@ -1,4 +1,8 @@
 """Each numba kernel against a slow numpy reference or an analytic value on a small grid."""
+import os
+import subprocess
+import sys
+
 import numba
 import numpy as np
 import pytest
@@ -128,3 +132,20 @@ def test_parallel_kernels_give_the_same_bits_on_any_number_of_threads():
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert not np.array_equal(results[0], np.concatenate([noisy.ravel()] * 2))
     assert np.array_equal(results[0], results[1])
+
+
+def test_parallel_kernels_do_not_run_on_tbb_unless_asked():
+    # lsmpqs puts OpenMP before TBB in numba's threading-layer priority: TBB's launches made the
+    # kernels several times slower than one thread on two cores. A user's own choice is kept.
+    probe = ("import lsmpqs, numpy as np\nfrom lsmpqs.levelset import PaddedLayout, pqs_stage\n"
+             "from lsmpqs.levelset.stencils import WENO5\n"
+             "layout = PaddedLayout((8, 8))\nphi = np.zeros(int(np.prod(layout.padded_shape)))\n"
+             "free = np.full(phi.size, np.inf)\nband = layout.interior_index\n"
+             "pqs_stage(phi, phi, phi.copy(), 0.5, band, layout.strides, 0.1, 1e-4, 1.0, WENO5, -free, free)\n"
+             "import numba; print(numba.threading_layer())")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_THREADING_LAYER")}
+    layer = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
+    assert layer.stdout.strip() in ("omp", "workqueue")
+    chosen = subprocess.run([sys.executable, "-c", probe], env=env | {"NUMBA_THREADING_LAYER": "workqueue"},
+                            capture_output=True, text=True, check=True)
+    assert chosen.stdout.strip() == "workqueue"
