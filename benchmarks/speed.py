@@ -279,7 +279,8 @@ def throats_section(args, machine):
     if baseline:
         lines.append(f"baseline: {how}; {_baseline.machine_note(recorded_machine, machine)}")
     if args.record_baseline:
-        lines.append(f"recorded as the baseline, {_baseline.write('throats', rows, list(rows[0]), provenance(), machine)}")
+        recorded = _baseline.write("throats", rows, list(rows[0]), provenance(), machine)
+        lines.append(f"recorded as the baseline, {recorded}")
     return "\n".join(f"- {line}" for line in lines)
 
 

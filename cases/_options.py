@@ -14,7 +14,8 @@ def add_case_arguments(parser):
     add_vacated_space_argument(parser)
     add_units_arguments(parser)
     add_results_argument(parser)
-    parser.add_argument("--reuse", action="store_true", help="read back run files in --out that hold the whole schedule")
+    parser.add_argument("--reuse", action="store_true",
+                        help="read back run files in --out that hold the whole schedule")
 
 
 def add_seeds_argument(parser, default):

@@ -133,8 +133,8 @@ plot_crack_growth(movable, growth, os.path.join(args.out, "openings.png"),
 
 # The section of the results page: the settings, the runs, the findings, the openings step by step
 heading = section_heading("hcp with one defect sphere", [
-    f"{rows} rows", f"gap {args.gap:g} R", f"{voxels_per_sphere_radius:g} voxels per sphere radius", f"k0 {args.k0_spacings:g} grid spacings",
-    f"R_f {args.rigid_fraction:g}"], args.vacated_space)
+    f"{rows} rows", f"gap {args.gap:g} R", f"{voxels_per_sphere_radius:g} voxels per sphere radius",
+    f"k0 {args.k0_spacings:g} grid spacings", f"R_f {args.rigid_fraction:g}"], args.vacated_space)
 write_case_section(results_folder(args), heading, case_text(settings, schedule, args.max_time_steps, runs, findings)
                    + f"\n\n{growth_title}:\n\n{markdown_table(columns, growth)}")
 
