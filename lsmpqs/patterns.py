@@ -11,7 +11,13 @@ skeleton
     (scikit-image's ``skeletonize``).  Its tips are the skeleton nodes with
     one neighbour (through faces, edges or corners): one straight channel
     has one or two, a ramified, branching gas many.  Its junctions are the
-    clusters of skeleton nodes with three or more neighbours.
+    clusters of skeleton nodes with three or more neighbours.  Its length
+    sums the links between neighbouring skeleton nodes, each as long as the
+    distance between their centres, leaving out a diagonal link that two
+    shorter links through a skeleton node already join (a staircase is
+    measured along its steps): exact for straight lines along the axes and
+    the diagonals.  The gas's area (2D) over its skeleton's length is its
+    mean width.
 pathways
     Separate pieces of gas in one node plane across the flow: how many
     channels the gas advances in.
@@ -21,6 +27,7 @@ openings
     grid resolves), with gas at their midpoint: the gaps the gas opened.
 """
 from dataclasses import dataclass
+import itertools
 from typing import NamedTuple
 
 import numpy as np
@@ -47,6 +54,8 @@ class GasPattern:
         channel, more for a branching or ramified cluster.
     junctions : int
         Junctions of the connected gas's skeleton (module doc).
+    length : float
+        Length of the connected gas's skeleton (module doc; packing length unit).
     trapped_volume : float
         Gas not connected to the source (cut off, e.g. by moving grains).
     """
@@ -55,6 +64,7 @@ class GasPattern:
     volume: float
     branches: int
     junctions: int
+    length: float
     trapped_volume: float
 
 
@@ -83,18 +93,20 @@ def gas_pattern(gas, source, spacing, skip=0, method=None):
     cell = spacing ** gas.ndim
     trapped_volume = float((gas & ~connected).sum()) * cell
     if not connected.any():
-        return GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0, trapped_volume=trapped_volume)
+        return GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0, length=0.0, trapped_volume=trapped_volume)
     distance = ndimage.distance_transform_edt(~source, sampling=spacing)
     skeleton = skeleton_counts(connected, source, skip, method)
     return GasPattern(reach=float(distance[connected].max()), volume=float(connected.sum()) * cell,
-                      branches=skeleton.tips, junctions=skeleton.junctions, trapped_volume=trapped_volume)
+                      branches=skeleton.tips, junctions=skeleton.junctions, length=skeleton.length * spacing,
+                      trapped_volume=trapped_volume)
 
 
 class SkeletonCounts(NamedTuple):
-    """Tips and junctions of a skeleton (module doc)."""
+    """Tips, junctions and length (in node spacings) of a skeleton (module doc)."""
 
     tips: int
     junctions: int
+    length: float
 
 
 def skeleton_counts(region, source=None, skip=0, method=None):
@@ -120,7 +132,7 @@ def skeleton_counts(region, source=None, skip=0, method=None):
     Returns
     -------
     SkeletonCounts
-        ``tips`` and ``junctions``, both int.
+        ``tips`` and ``junctions`` (int), ``length`` (float, in node spacings).
     """
     body = region.copy()
     if skip:
@@ -129,7 +141,7 @@ def skeleton_counts(region, source=None, skip=0, method=None):
         from_source = ndimage.distance_transform_edt(~source)
         body &= from_source >= skip
     if not body.any():
-        return SkeletonCounts(0, 0)
+        return SkeletonCounts(0, 0, 0.0)
     skeleton = morphology.skeletonize(body, method=method) > 0
     kernel = np.ones((3,) * region.ndim, dtype=np.int32)
     neighbours = ndimage.convolve(skeleton.astype(np.int32), kernel, mode="constant") - 1
@@ -137,7 +149,30 @@ def skeleton_counts(region, source=None, skip=0, method=None):
     if skip:
         tips &= from_source > skip
     _, junctions = ndimage.label(skeleton & (neighbours >= 3), structure=kernel)
-    return SkeletonCounts(int(tips.sum()), int(junctions))
+    return SkeletonCounts(int(tips.sum()), int(junctions), skeleton_length(skeleton))
+
+
+def skeleton_length(skeleton):
+    """Length of a one-node-wide ``skeleton`` (bool array), in node spacings (module doc)."""
+    length = 0.0
+    for offset in itertools.product((-1, 0, 1), repeat=skeleton.ndim):
+        if offset <= (0,) * skeleton.ndim:
+            continue  # each link once: the offsets after zero in lexicographic order
+        links = skeleton & _shifted(skeleton, offset)
+        for between in itertools.product(*[sorted({0, o}) for o in offset]):
+            if between != (0,) * skeleton.ndim and between != offset:
+                links &= ~_shifted(skeleton, between)  # joined by two shorter links through this node
+        length += float(links.sum()) * float(np.sqrt(np.abs(offset).sum()))
+    return length
+
+
+def _shifted(mask, offset):
+    """``mask`` read at node + ``offset`` (False beyond the array)."""
+    out = np.zeros_like(mask)
+    target = tuple(slice(max(0, -o), mask.shape[i] - max(0, o)) for i, o in enumerate(offset))
+    source = tuple(slice(max(0, o), mask.shape[i] - max(0, -o)) for i, o in enumerate(offset))
+    out[target] = mask[source]
+    return out
 
 
 def pathways(gas, index):

@@ -4,7 +4,7 @@ import pytest
 
 from lsmpqs.connectivity import face_mask
 from lsmpqs.grid import Grid
-from lsmpqs.patterns import GasPattern, gas_pattern, openings, skeleton_counts
+from lsmpqs.patterns import GasPattern, gas_pattern, openings, skeleton_counts, skeleton_length
 
 INLET = (0, -1)   # the face x-
 
@@ -18,7 +18,21 @@ def test_skeleton_of_a_cross_of_thick_arms_has_a_tip_per_arm_and_one_junction(di
         arm = [slice(9, 12)] * dim
         arm[axis] = slice(5, 17)
         body[tuple(arm)] = True
-    assert skeleton_counts(body, method=method) == (tips, 1)
+    assert skeleton_counts(body, method=method)[:2] == (tips, 1)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_skeleton_length_is_exact_along_axes_and_diagonals_and_follows_a_staircase_by_its_steps(dim):
+    line, diagonal = np.zeros((9,) * dim, dtype=bool), np.zeros((9,) * dim, dtype=bool)
+    line[(4,) * (dim - 1) + (slice(1, 8),)] = True            # 7 nodes: 6 links of one spacing
+    diagonal[(np.arange(1, 8),) * dim] = True                   # 7 nodes: 6 links of sqrt(dim) spacings
+    stairs = np.zeros((9,) * dim, dtype=bool)
+    for k in range(4):                                          # (k, k) and (k + 1, k): 8 nodes, 7 unit steps
+        stairs[(k, k) + (4,) * (dim - 2)] = stairs[(k + 1, k) + (4,) * (dim - 2)] = True
+    assert skeleton_length(line) == 6.0
+    assert skeleton_length(diagonal) == pytest.approx(6 * np.sqrt(dim), rel=1e-12)
+    assert skeleton_length(stairs) == 7.0
+    assert skeleton_length(np.zeros((9,) * dim, dtype=bool)) == 0.0
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -45,9 +59,10 @@ def test_gas_pattern_measures_the_connected_gas_and_the_gas_cut_off():
     pattern = gas_pattern(channel | cut_off, source, 0.5)
     assert pattern.reach == 11 * 0.5
     assert pattern.volume == 36 * 0.25 and pattern.trapped_volume == 4 * 0.25
-    assert (pattern.branches, pattern.junctions) == skeleton_counts(channel)
+    assert (pattern.branches, pattern.junctions) == skeleton_counts(channel)[:2]
+    assert pattern.length == skeleton_counts(channel).length * 0.5 and 8 * 0.5 <= pattern.length <= 12 * 0.5
     assert gas_pattern(cut_off, source, 0.5) == GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0,
-                                                           trapped_volume=1.0)
+                                                           length=0.0, trapped_volume=1.0)
 
 
 def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_them():
