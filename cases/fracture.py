@@ -18,8 +18,12 @@ the gap stands for the pore connectivity a 2D layer lacks.
 
 Writes to ``out``: fixed.h5 and movable.h5 (run files), pc_sw.csv (Pc in Pa against Sw),
 paraview/fixed and paraview/movable (time value Pc in Pa), the figures
-capillary_curves and gas_configurations (.png and .pdf), and prints a
-per-step table, the outcome and the time split.
+capillary_curves and gas_configurations (.png and .pdf), and, last,
+outcome.json (the parameters, the sample's stresses and the measured
+outcome, which sweeps gather: cases/crossover.py); prints a per-step
+table, the outcome and the time split.  With ``resume`` it continues the
+run files in ``out``, and does nothing for a run whose outcome.json is
+written.
 """
 import inspect
 import os
@@ -34,8 +38,7 @@ noremote.close_servers()
 import yade_bridge.build  # noqa: E402,F401  (imports yade, also in import mode)
 from yade.utils import readParamsFromTable  # noqa: E402
 
-readParamsFromTable(
-    noTableOk=True,
+PARAMETERS = dict(
     n_grains=300, r_min=1e-6, seed=1, sigma_v=1e4, gamma=0.05, c0=1e4, friction_angle=30.0,
     young=1e8, density=2650.0,
     c_start=0.25, c_stop=2.5, c_step=0.25,           # curvature schedule, 1/r_min
@@ -44,6 +47,7 @@ readParamsFromTable(
     out="runs/fracture", cache="runs/cache", resume=0,
     progress="auto",   # heartbeat and DEM rounds as they go: auto (on a terminal), on, off
 )
+readParamsFromTable(noTableOk=True, **PARAMETERS)
 from yade.params import table as p  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -56,17 +60,30 @@ from lsmpqs import curvature_schedule  # noqa: E402
 from lsmpqs.scene import Scene  # noqa: E402
 from yade_bridge import comparison_figures, experiment  # noqa: E402
 from yade_bridge.coupling import CouplingSettings  # noqa: E402
+from yade_bridge.outcome import OUTCOME, finished_outcome, report, write_outcome  # noqa: E402
 from yade_bridge.prepare import Preparation, PreparationError, prepare_sample  # noqa: E402
 
 # The sediment and what the movable variant simulates
 scene = Scene(mobility="dem", dimension=2, gas_pressure=True, surface_tension=True, friction=True,
               cohesion=True, gravity=True, gamma=p.gamma, friction_angle=p.friction_angle, c0=p.c0,
               cohesion_radius=1e-6, young=p.young, density=p.density, gravity_vector=(0.0, -9.81))
+# A finished run (its outcome written) is not run again by a resume: sweeps resubmit all their lines
+parameters = {name: getattr(p, name) for name in PARAMETERS}
+finished = finished_outcome(p.out) if p.resume else None
+if finished is not None:
+    verdict = finished["outcome"]["verdict"]
+    print(f"finished already: {os.path.join(p.out, OUTCOME)} holds the outcome {verdict!r}; "
+          "nothing to resume (delete it to report the run again)")
+    sys.exit(1 if verdict == "failed" else 0)
+if not p.resume and os.path.exists(os.path.join(p.out, OUTCOME)):
+    os.remove(os.path.join(p.out, OUTCOME))  # the run files there are about to be replaced
 try:
     sample = prepare_sample(scene, Preparation(n_grains=p.n_grains, r_min=p.r_min, seed=p.seed, sigma_v=p.sigma_v),
                             cache_dir=p.cache)
 except PreparationError as error:
     print(f"outcome: failed ({error})")
+    os.makedirs(p.out, exist_ok=True)
+    write_outcome(p.out, parameters, None, {"verdict": "failed", "failure": str(error)})
     sys.exit(1)
 print(f"sample: {p.n_grains} grains, sigma'_v {sample.sigma_v / 1e3:.2f} kPa, sigma'_h {sample.sigma_h / 1e3:.2f} kPa "
       f"(K0 {sample.lateral_ratio:.2f}), {sample.bonds} bonds, depth {sample.depth:.3g} m")
@@ -100,10 +117,13 @@ runs = experiment.compare(packing, scene, schedule, voxels, source, L, p.out, co
                           resume=bool(p.resume), progress=progress)
 
 # What happened, and where the time went; a run the DEM failed exits non-zero
-outcome = experiment.report(runs, L, p.r_min)
+outcome = report(runs, L, p.r_min)
 for path in comparison_figures.figures(runs, p.out, L, p.r_min, scene.gamma, sample.sigma_v, sample.sigma_h):
     print(f"figure: {path}")
 for path in write_case_outputs(runs, p.out, L, scene.gamma):
     print(f"written: {path}")
+measured = {"sigma_v": sample.sigma_v, "sigma_h": sample.sigma_h, "lateral_ratio": sample.lateral_ratio,
+            "bonds": sample.bonds, "cohesion_of_r_min": float(scene.cohesion_of(p.r_min))}
+print(f"written: {write_outcome(p.out, parameters, measured, outcome)}")
 if outcome["verdict"] == "failed":
     sys.exit(1)

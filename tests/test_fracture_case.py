@@ -11,6 +11,7 @@ resumed (on a sample it prepared itself) the same files again, and a DEM
 failure, in the run or in the preparation, is an outcome 'failed' with a
 non-zero exit, not a physical result.
 """
+import json
 import os
 import shutil
 import subprocess
@@ -152,6 +153,24 @@ def test_a_stopped_run_resumes_to_the_same_files(smoke, tmp_path):
     out, folder = run_smoke(tmp_path, RESUME_LINE)
     assert "resumed after step 2" in out, out
     assert_same_files(smoke[1], folder)
+    assert without_times(outcome_of(folder)) == without_times(outcome_of(smoke[1]))
+    again = run_case(tmp_path, f"{REPO}/cases/fracture.table:{RESUME_LINE}")   # finished: nothing to do
+    assert again.returncode == 0 and "finished already" in again.stdout, again.stdout[-3000:]
+    assert "prepare:" not in again.stdout and "[  1/3]" not in again.stdout, again.stdout[-3000:]
+
+
+def outcome_of(folder):
+    with open(os.path.join(folder, "outcome.json")) as handle:
+        return json.load(handle)
+
+
+def without_times(outcome):
+    """The outcome of a run without its wall times and its resume switch (they differ between the two runs)."""
+    outcome = json.loads(json.dumps(outcome))
+    for variant in ("fixed", "movable"):
+        del outcome["outcome"][variant]["time"]
+    del outcome["parameters"]["resume"]
+    return outcome
 
 
 def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
@@ -166,6 +185,13 @@ def test_capillary_forces_far_above_the_confining_stress_stay_finite(tmp_path):
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     out, folder = done.stdout, os.path.join(tmp_path, "runs", "fracture-tiny")
     assert "outcome:" in out or "stopped at C r" in out, out
+    if "stopped at C r" in out:  # the fixed variant goes on alone to its percolation or the schedule's end
+        assert "the fixed variant goes on to its percolation" in out, out[-3000:]
+        with RunFile.open(os.path.join(folder, "fixed.h5"), "r") as fixed, \
+                RunFile.open(os.path.join(folder, "movable.h5"), "r") as movable:
+            steps = fixed.steps()
+            assert len(steps["curvature"]) > len(movable.steps()["curvature"])
+            assert steps["percolated"][-1] or len(steps["curvature"]) == len(fixed.schedule)
     rounds = [line for line in out.splitlines() if "DEM round" in line]
     assert rounds and out.index(rounds[0]) < out.index("[  1/"), out[-3000:]
     assert_fields_sound(os.path.join(folder, "movable.h5"))

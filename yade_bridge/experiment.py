@@ -2,8 +2,8 @@
 
 The case scripts keep only their parameters; this module runs both
 variants through the same curvature schedule, step by step, prints one row
-per step, writes one run file per variant, and measures the outcome that
-separates capillary invasion from fracturing (``lsmpqs.patterns``).
+per step and writes one run file per variant; :mod:`yade_bridge.outcome`
+measures the outcome that separates capillary invasion from fracturing.
 
 The fixed variant never touches the DEM: it is plain lsmpqs on the
 prepared grain positions (checked: O.iter does not change while it runs).
@@ -14,8 +14,6 @@ import json
 import os
 import sys
 import time
-
-import numpy as np
 
 from lsmpqs.io import RunFile
 from lsmpqs.packing import PackingError
@@ -29,10 +27,10 @@ from lsmpqs.progress import Heartbeat, wanted
 from .build import O
 from .coupling import DemGrains
 from .dem_state import DEMBlowUp
+from .outcome import FAILURE, yes_no
 from .sample_cache import partial_path
 
 VARIANTS = ("fixed", "movable")
-FAILURE = "failure"                 # run-file attribute: why the variant stopped without a physical result
 DEM_STATE = "movable-dem.yade.gz"   # the DEM after the movable variant's last completed step
 COMPLETED_TAG = "lsmpqs_completed"  # O.tags: steps the saved DEM state has completed
 
@@ -77,6 +75,9 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
         The numerical options; trapping is the scene's.
     until_percolation : bool
         Stop after the first step at which the gas of both variants spans to the outlet.
+        When the movable variant stops early (a grain leaves the flow
+        domain, the DEM fails), the fixed one goes on alone, to its own
+        percolation: its entry curvature is part of every run's outcome.
     resume : bool
         Continue the run files in ``out`` from their last complete step: the
         DEM state saved after that step is loaded and its permanent forces
@@ -114,24 +115,30 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     first = min(done.values())
     if until_percolation and first and all(v.run_file.steps()["percolated"][-1] for v in variants.values()):
         first = len(schedule)  # a resumed run that had already stopped at percolation
+    rec_m = step_m = None  # None once the movable variant has stopped
+    moving = True
     for index in range(first, len(schedule)):
         curvature = schedule[index]
-        if index >= done["movable"]:
+        if moving and index >= done["movable"]:
             stepped = _movable_step(movable, curvature, out, log)
             if stepped is None:
-                break
-            rec_m, step_m = stepped
-            _checkpoint(state, index + 1, models["movable"], step_m.forces)
+                moving, rec_m, step_m = False, None, None
+                log("the fixed variant goes on" + (" to its percolation" if until_percolation else ""))
+            else:
+                rec_m, step_m = stepped
+                _checkpoint(state, index + 1, models["movable"], step_m.forces)
         if index >= done["fixed"]:
             rec_f = _fixed_step(fixed, curvature)
         if index < max(done.values()):
-            continue  # one variant was already past this step: nothing new to show for both
+            continue  # a variant was already past this step: nothing new to show for both
+        reach_m = movable.pattern().reach if moving else None
         log(_table_row(f"[{index + 1:>3}/{len(schedule)}]", curvature, scene.gamma * curvature / length_unit / 1e3,
-                       (rec_f, rec_m), (fixed.pattern().reach, movable.pattern().reach), step_m.extras,
+                       (rec_f, rec_m), (fixed.pattern().reach, reach_m), step_m and step_m.extras,
                        time.perf_counter() - started))
         sys.stdout.flush()
-        if until_percolation and rec_m.percolated and rec_f.percolated:
-            log("both variants percolated: the schedule stops here")
+        if until_percolation and rec_f.percolated and (not moving or rec_m.percolated):
+            log("both variants percolated: the schedule stops here" if moving else
+                "the fixed variant percolated: the schedule stops here")
             break
     for variant in variants.values():
         variant.run_file.close()
@@ -190,11 +197,20 @@ TABLE_HEADER = (f"{'step':>9} {'C r':>6} {'Pc kPa':>8} {'Sw fix':>7} {'Sw mov':>
 
 
 def _table_row(step, curvature, pc, records, reaches, extras, seconds):
-    """The row of ``TABLE_HEADER`` for one step: the (fixed, movable) records and gas reaches, the DEM's extras."""
-    (rec_f, rec_m), (reach_f, reach_m), x = records, reaches, extras
+    """The row of ``TABLE_HEADER`` for one step: the (fixed, movable) records and gas reaches, the DEM's extras.
+
+    Once the movable variant has stopped, its record, reach and extras are
+    None and its columns show '-'.
+    """
+    (rec_f, rec_m), (reach_f, reach_m) = records, reaches
+    if rec_m is None:
+        return (f"{step} {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} {'-':>7} {'-':>9} {'-':>6} "
+                f"{'-':>6} {yes_no(rec_f.percolated):>4}/{'-':<3} {reach_f:6.1f}/{'-':<7} {'-':>7} {'-':>7} "
+                f"{seconds:7.1f}" + ("" if rec_f.converged else "  INTERFACE NOT AT REST"))
+    x = extras
     return (f"{step} {curvature:6.2f} {pc:8.1f} {rec_f.water_saturation:7.4f} "
             f"{rec_m.water_saturation:7.4f} {x['dem_steps']:>9} {x['max_displacement']:6.3f} "
-            f"{x['median_displacement']:6.3f} {_yes(rec_f.percolated):>4}/{_yes(rec_m.percolated):<3} "
+            f"{x['median_displacement']:6.3f} {yes_no(rec_f.percolated):>4}/{yes_no(rec_m.percolated):<3} "
             f"{reach_f:6.1f}/{reach_m:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
             f"{x['sigma_h'] / 1e3:7.2f} {seconds:7.1f}"
             + ("  DEM CAPPED" if x["dem_capped"] else "")
@@ -222,10 +238,6 @@ def _checkpoint(state, completed, model, forces):
     model.apply(forces)
 
 
-def _yes(flag):
-    return "yes" if flag else "no"
-
-
 def _load_dem_state(out, state):
     """Completed steps of both run files, after loading the DEM state that matches the movable one."""
     done = {}
@@ -241,79 +253,3 @@ def _load_dem_state(out, state):
             raise RuntimeError(f"cannot resume {out}: the DEM state is from step {saved}, the movable run file "
                                f"has {done['movable']} steps (stopped while saving); start afresh")
     return done
-
-
-def timing(results):
-    """Seconds a run's steps spent in the interface, forces, grain motion (DEM) and I/O (from its ``Results``)."""
-    steps, io = results.steps, float(results.attributes.get("io_seconds", 0.0))
-    return {"interface": float(steps["wall_seconds"].sum()), "forces": float(steps["forces_seconds"].sum()),
-            "dem": float(steps["motion_seconds"].sum()), "io": io}
-
-
-def _final_pattern(results):
-    """Gas pattern of a run's last completed step (from its ``Results``)."""
-    fields = results.fields()
-    return gas_pattern(fields["phi"] < 0, fields["gas_source"] < 0, results.grid.spacing)
-
-
-FURTHER = 2.0        # r_min: gas that reaches this much further than where it started has invaded
-DISPLACED = 0.5      # r_min: a grain moved this far has been pushed aside, not jostled
-
-
-def report(results, length_unit, r_min, log=print):
-    """Print the effects, the time split and the outcome of both variants; returns the outcome as a dict.
-
-    Read from the ``Results`` of both variants (by name).  Lengths are printed in
-    ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
-    variant stopped on a DEM failure (its run file's ``failure`` attribute
-    says why; the steps before it are kept, but they are not a result);
-    otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
-    the fixed gas with grains displaced more than ``DISPLACED`` r_min;
-    'capillary invasion' when gas invaded but grains stayed within
-    ``DISPLACED``; 'no invasion' otherwise.
-    """
-    scale = length_unit / r_min
-    summary, failures = {}, {}
-    for name, result in results.items():
-        if FAILURE in result.attributes:
-            failures[name] = str(result.attributes[FAILURE])
-    for name in results:
-        steps, effects = results[name].steps, json.loads(results[name].attributes["effects"])
-        start = results[name].packing.centres
-        log(f"{name:>7}: effects {', '.join(effects)}")
-        if not len(steps["curvature"]):
-            if failures:
-                log(f"{name:>7}: no completed step")
-                continue
-            raise RuntimeError(f"{results[name].path} has no completed step")
-        pattern, t = _final_pattern(results[name]), timing(results[name])
-        displaced = float(np.linalg.norm(steps["centres"][-1] - start, axis=1).max()) * scale
-        summary[name] = {"reach": pattern.reach * scale, "branches": pattern.branches,
-                         "gas_area": pattern.volume * scale ** 2, "trapped_area": pattern.trapped_volume * scale ** 2,
-                         "percolated": bool(steps["percolated"][-1]), "max_displacement": displaced,
-                         "steps": len(steps["curvature"]), "time": t, "effects": effects}
-        log(f"{name:>7}: after {len(steps['curvature'])} steps the gas reaches {pattern.reach * scale:.1f} r_min from "
-            f"where it was put, area {pattern.volume * scale ** 2:.1f} r_min^2, {pattern.branches} skeleton tips, "
-            f"trapped gas {pattern.trapped_volume * scale ** 2:.2f} r_min^2; largest grain displacement "
-            f"{displaced:.2f} r_min; percolated: {summary[name]['percolated']}")
-        log(f"{name:>7}: time interface {t['interface']:.1f} s, forces {t['forces']:.1f} s, DEM {t['dem']:.1f} s, "
-            f"I/O {t['io']:.1f} s")
-    if failures:
-        why = "; ".join(f"{name} grains: {message}" for name, message in failures.items())
-        log(f"outcome: failed ({why})")
-        summary.update(verdict="failed", failure=why)
-        return summary
-    fixed, movable = summary["fixed"], summary["movable"]
-    stays = fixed["reach"] < FURTHER
-    further = movable["reach"] > fixed["reach"] + FURTHER
-    if further and movable["max_displacement"] > DISPLACED:
-        verdict = "fracturing"
-    elif max(fixed["reach"], movable["reach"]) > FURTHER:
-        verdict = "capillary invasion"
-    else:
-        verdict = "no invasion"
-    log(f"check: fixed grains keep the gas near its start (reach < {FURTHER} r_min): {_yes(stays)}")
-    log(f"check: movable grains take the gas further (> {FURTHER} r_min beyond fixed): {_yes(further)}")
-    log(f"outcome: {verdict}")
-    summary["verdict"] = verdict
-    return summary

@@ -1,0 +1,167 @@
+"""What a coupled run did: the measured outcome of fixed against movable grains, and its file ``outcome.json``.
+
+Read from the run files' ``Results`` only, so this module does not need
+yade: :mod:`yade_bridge.experiment` runs the variants and calls
+``report``; the case writes the outcome last (``write_outcome``), and a
+sweep gathers the outcomes of its runs (``cases/crossover.py``) in any
+Python.
+"""
+import json
+import os
+import uuid
+
+import numpy as np
+
+from lsmpqs.patterns import gas_pattern
+
+FAILURE = "failure"      # run-file attribute: why the variant stopped without a physical result
+OUTCOME = "outcome.json"  # a finished run's parameters, sample and outcome (``write_outcome``)
+
+
+def timing(results):
+    """Seconds a run's steps spent in the interface, forces, grain motion (DEM) and I/O (from its ``Results``)."""
+    steps, io = results.steps, float(results.attributes.get("io_seconds", 0.0))
+    return {"interface": float(steps["wall_seconds"].sum()), "forces": float(steps["forces_seconds"].sum()),
+            "dem": float(steps["motion_seconds"].sum()), "io": io}
+
+
+def _pattern(result, step=-1):
+    """Gas pattern after completed ``step`` of a run (from its ``Results``; -1: the last)."""
+    fields = result.fields()
+    gas = fields["phi"] < 0 if step in (-1, len(result.curvature) - 1) else result.phi(step) < 0
+    return gas_pattern(gas, fields["gas_source"] < 0, result.grid.spacing)
+
+
+FURTHER = 2.0        # r_min: gas that reaches this much further than where it started has invaded
+DISPLACED = 0.5      # r_min: a grain moved this far has been pushed aside, not jostled
+TOP_FRACTION = 0.2   # the uplift is that of the grains that started in this top fraction of the sample
+UP_AXIS = 1          # the cases' vertical axis (their outlet is y+)
+
+
+def report(results, length_unit, r_min, log=print):
+    """Print the effects, the time split and the outcome of both variants; returns the outcome as a dict.
+
+    Read from the ``Results`` of both variants (by name).  Lengths are printed in
+    ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
+    variant stopped on a DEM failure (its run file's ``failure`` attribute
+    says why; the steps before it are kept, but they are not a result);
+    otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
+    the fixed gas with grains displaced more than ``DISPLACED`` r_min;
+    'capillary invasion' when gas invaded but grains stayed within
+    ``DISPLACED``; 'no invasion' otherwise.
+
+    The dict has, per variant (``measures``): the gas's reach, area,
+    skeleton tips and length and mean width (area over length), trapped
+    area, grain displacements (largest and median) and uplift (the mean
+    vertical displacement of the grains that started in the top
+    ``TOP_FRACTION`` of the sample), all in r_min and r_min^2; the
+    curvature (1/r_min) and Pc (Pa) of the first step at which a grain had
+    moved more than ``DISPLACED`` and of the first percolating step (None
+    when none did); Sw, steps and the time split; and 'verdict'.
+    """
+    summary, failures = {}, {}
+    for name, result in results.items():
+        if FAILURE in result.attributes:
+            failures[name] = str(result.attributes[FAILURE])
+    for name in results:
+        steps, effects = results[name].steps, json.loads(results[name].attributes["effects"])
+        log(f"{name:>7}: effects {', '.join(effects)}")
+        if not len(steps["curvature"]):
+            if failures:
+                log(f"{name:>7}: no completed step")
+                continue
+            raise RuntimeError(f"{results[name].path} has no completed step")
+        summary[name] = m = measures(results[name], length_unit, r_min)
+        m["effects"] = effects
+        log(f"{name:>7}: after {m['steps']} steps the gas reaches {m['reach']:.1f} r_min from "
+            f"where it was put, area {m['gas_area']:.1f} r_min^2, {m['branches']} skeleton tips, "
+            f"trapped gas {m['trapped_area']:.2f} r_min^2; largest grain displacement "
+            f"{m['max_displacement']:.2f} r_min; percolated: {m['percolated']}")
+        t = m["time"]
+        log(f"{name:>7}: time interface {t['interface']:.1f} s, forces {t['forces']:.1f} s, DEM {t['dem']:.1f} s, "
+            f"I/O {t['io']:.1f} s")
+    if failures:
+        why = "; ".join(f"{name} grains: {message}" for name, message in failures.items())
+        log(f"outcome: failed ({why})")
+        summary.update(verdict="failed", failure=why)
+        return summary
+    fixed, movable = summary["fixed"], summary["movable"]
+    stays = fixed["reach"] < FURTHER
+    further = movable["reach"] > fixed["reach"] + FURTHER
+    if further and movable["max_displacement"] > DISPLACED:
+        verdict = "fracturing"
+    elif max(fixed["reach"], movable["reach"]) > FURTHER:
+        verdict = "capillary invasion"
+    else:
+        verdict = "no invasion"
+    log(f"check: fixed grains keep the gas near its start (reach < {FURTHER} r_min): {yes_no(stays)}")
+    log(f"check: movable grains take the gas further (> {FURTHER} r_min beyond fixed): {yes_no(further)}")
+    log(f"outcome: {verdict}")
+    summary["verdict"] = verdict
+    return summary
+
+
+def measures(result, length_unit, r_min, step=-1):
+    """The measured quantities of one variant's run (``report``'s dict entry), from its ``Results``.
+
+    The gas and the grains are those after completed ``step`` (-1: the
+    last); the curvatures of the first grain move and of percolation are
+    over all the run's steps.
+    """
+    scale = length_unit / r_min
+    steps = result.steps
+    start, centres = result.packing.centres, steps["centres"][step]
+    displacement = np.linalg.norm(steps["centres"] - start, axis=2) * scale   # (steps, grains), r_min
+    height = start[:, UP_AXIS]
+    top = height >= height.max() - TOP_FRACTION * (height.max() - height.min())
+    pc = result.capillary_pressure(length_unit, result.scene.gamma)
+    curvature = result.curvature * r_min / length_unit
+    moved = np.flatnonzero(displacement.max(axis=1) > DISPLACED)
+    percolated = np.flatnonzero(steps["percolated"])
+    pattern = _pattern(result, step)
+    length = pattern.length * scale
+    return {"curvature": float(curvature[step]), "pc": float(pc[step]),
+            "reach": pattern.reach * scale, "branches": pattern.branches, "gas_area": pattern.volume * scale ** 2,
+            "skeleton_length": length, "width": pattern.volume * scale ** 2 / length if length else 0.0,
+            "trapped_area": pattern.trapped_volume * scale ** 2, "percolated": bool(steps["percolated"][step]),
+            "max_displacement": float(displacement[step].max()),
+            "median_displacement": float(np.median(displacement[step])),
+            "uplift": float((centres[top, UP_AXIS] - start[top, UP_AXIS]).mean() * scale),
+            "c_move": _at(curvature, moved), "pc_move": _at(pc, moved),
+            "c_percolation": _at(curvature, percolated), "pc_percolation": _at(pc, percolated),
+            "water_saturation": float(steps["water_saturation"][step]),
+            "steps": len(steps["curvature"]), "time": timing(result)}
+
+
+def _at(values, indices):
+    """values[indices[0]] as a float, None when ``indices`` is empty."""
+    return float(values[indices[0]]) if len(indices) else None
+
+
+def write_outcome(out, parameters, sample, outcome):
+    """Write ``out``/outcome.json: the run's parameters, its sample's measured stresses and ``report``'s outcome.
+
+    It is written last, under a name of its own and then renamed: a run
+    folder with this file is finished (``finished_outcome``), one without
+    it can be resumed.  Sweeps gather these files (``cases/crossover.py``).
+    """
+    path = os.path.join(out, OUTCOME)
+    partial = f"{path}.{os.getpid()}-{uuid.uuid4().hex}.partial"
+    with open(partial, "w") as stream:
+        json.dump({"parameters": parameters, "sample": sample, "outcome": outcome}, stream, indent=1)
+    os.replace(partial, path)
+    return path
+
+
+def finished_outcome(out):
+    """The contents of ``out``/outcome.json (``write_outcome``), or None when the run there has not finished."""
+    path = os.path.join(out, OUTCOME)
+    if not os.path.exists(path):
+        return None
+    with open(path) as stream:
+        return json.load(stream)
+
+
+def yes_no(flag):
+    """'yes' or 'no'."""
+    return "yes" if flag else "no"
