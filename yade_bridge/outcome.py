@@ -48,9 +48,12 @@ def report(results, length_unit, r_min, log=print):
     otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
     the fixed gas with grains displaced more than ``DISPLACED`` r_min;
     'capillary invasion' when gas invaded but grains stayed within
-    ``DISPLACED``; 'no invasion' otherwise.
+    ``DISPLACED``; 'no invasion' otherwise.  Both variants are compared at
+    the last step both completed: after the movable variant stops, the
+    fixed one goes on to its percolation, which only its entry curvature
+    counts.
 
-    The dict has, per variant (``measures``): the gas's reach, area,
+    The dict has, per variant (``measures`` at that step): the gas's reach, area,
     skeleton tips and length and mean width (area over length), trapped
     area, grain displacements (largest and median) and uplift (the mean
     vertical displacement of the grains that started in the top
@@ -63,6 +66,7 @@ def report(results, length_unit, r_min, log=print):
     for name, result in results.items():
         if FAILURE in result.attributes:
             failures[name] = str(result.attributes[FAILURE])
+    common = min(len(result.curvature) for result in results.values())
     for name in results:
         steps, effects = results[name].steps, json.loads(results[name].attributes["effects"])
         log(f"{name:>7}: effects {', '.join(effects)}")
@@ -71,12 +75,13 @@ def report(results, length_unit, r_min, log=print):
                 log(f"{name:>7}: no completed step")
                 continue
             raise RuntimeError(f"{results[name].path} has no completed step")
-        summary[name] = m = measures(results[name], length_unit, r_min)
+        summary[name] = m = measures(results[name], length_unit, r_min, max(common, 1) - 1)
         m["effects"] = effects
-        log(f"{name:>7}: after {m['steps']} steps the gas reaches {m['reach']:.1f} r_min from "
+        log(f"{name:>7}: after {max(common, 1)} steps the gas reaches {m['reach']:.1f} r_min from "
             f"where it was put, area {m['gas_area']:.1f} r_min^2, {m['branches']} skeleton tips, "
             f"trapped gas {m['trapped_area']:.2f} r_min^2; largest grain displacement "
-            f"{m['max_displacement']:.2f} r_min; percolated: {m['percolated']}")
+            f"{m['max_displacement']:.2f} r_min; percolated: {m['percolated']}"
+            + ("" if m["c_percolation"] is None else f" (first at C r_min {m['c_percolation']:g})"))
         t = m["time"]
         log(f"{name:>7}: time interface {t['interface']:.1f} s, forces {t['forces']:.1f} s, DEM {t['dem']:.1f} s, "
             f"I/O {t['io']:.1f} s")

@@ -89,8 +89,8 @@ class Preparation:
         over 1e5 steps to move by its radius.  A settling pile keeps creeping
         by small slips, so this is looser than the compaction's.
     equilibrium_tolerance, stress_tolerance : float
-        Compacted: unbalanced force below ``equilibrium_tolerance`` and sigma_v
-        within ``stress_tolerance`` (relative) of its target.
+        Compacted: unbalanced force below ``equilibrium_tolerance`` and the
+        top wall's stress within ``stress_tolerance`` (relative) of sigma_v.
     max_steps : int
         Steps allowed per stage before PreparationError.
     """
@@ -318,9 +318,15 @@ def _bond(built, p, advice, log):
 
 
 def _compacted(p):
-    """Compacted: sigma_v within ``stress_tolerance`` of its target and the unbalanced force below tolerance."""
+    """Compacted: the top wall's stress within ``stress_tolerance`` of sigma_v, the unbalanced force below tolerance.
+
+    The top wall is the one the servo holds; the base carries the grains'
+    weight as well, which is a few percent of sigma_v for coarse grains
+    under low stress (300 micrometres at 1 kPa: 3 to 8 %), so the mean of the
+    two would never reach the target there.
+    """
     s = wall_stresses()
-    return (abs(s["sigma_v"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
+    return (abs(s["ymax"] - p.sigma_v) < p.stress_tolerance * p.sigma_v
             and unbalanced_force() < p.equilibrium_tolerance)
 
 

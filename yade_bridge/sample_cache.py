@@ -22,7 +22,7 @@ import uuid
 from . import build as _build
 from .build import O, layer, yade
 
-FORMAT = 2  # bump when the protocol changes, so old cache files are not reused
+FORMAT = 3  # bump when the protocol changes, so old cache files are not reused
 SAMPLE_TAG = "lsmpqs_sample"
 # scene fields that change the prepared sample (the rest only matter once gas flows)
 _MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
