@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv fracture readme-figures demo test bench
+.PHONY: setup setup-venv fracture readme-figures crossover opening-shape demo test bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -22,6 +22,19 @@ fracture: setup
 readme-figures: fracture
 	cp runs/fracture/gas_configurations.png docs/figures/fracture_gas.png
 	cp runs/fracture/capillary_curves.png docs/figures/fracture_curves.png
+
+# the crossover map: fracture.py over r_min and sigma'_v, two runs at once (about 30 min on 2 cores); run
+# again, it finishes what a stop left and skips finished runs. CROSSOVER_SETTING=full: 300 grains, 3 seeds
+CROSSOVER_DIR ?= runs/crossover
+CROSSOVER_SETTING ?= quick
+crossover: setup
+	$(PY_DEBIAN) cases/crossover.py table $(CROSSOVER_DIR) --setting $(CROSSOVER_SETTING)
+	$(PY_DEBIAN) cases/crossover.py run $(CROSSOVER_DIR)
+	$(PY_DEBIAN) cases/crossover.py gather $(CROSSOVER_DIR) --results docs/results
+
+# the report's case at three curvature increments: does a finer one open a thin fracture?
+opening-shape: setup
+	$(PY_DEBIAN) cases/opening_shape.py --results docs/results
 
 # standalone fixed-grain drainage demo (no YADE needed)
 demo: setup

@@ -24,7 +24,7 @@ done
 # --- 1. Debian packages: apt-get only when something is missing
 APT_PKGS=(yade python3-numpy python3-scipy python3-skimage python3-numba python3-h5py
           python3-pytest python3-matplotlib python3-vtk9 python3-pip python3-setuptools python3-wheel
-          python3-venv make git)
+          python3-venv make git slurm-wlm munge)
 missing=()
 for p in "${APT_PKGS[@]}"; do
   [[ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" == "install ok installed" ]] || missing+=("$p")
