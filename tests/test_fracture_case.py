@@ -82,8 +82,9 @@ def smoke(tmp_path_factory):
 
 def test_fixed_grains_hold_the_gas_movable_grains_open_a_path(smoke):
     out, _ = smoke
-    assert "check: fixed grains keep the gas near its start (reach < 2.0 r_min): yes" in out, out
-    assert "check: movable grains take the gas further (> 2.0 r_min beyond fixed): yes" in out, out
+    # neither gas spans by the last step (C r_min 1.5), so that is where they are compared
+    assert "check: fixed grains keep the gas near its start (reach < 2.0 r_min) at C r_min 1.5: yes" in out, out
+    assert "check: movable grains take the gas further (> 2.0 r_min beyond fixed) at C r_min 1.5: yes" in out, out
     assert "outcome: fracturing" in out, out
 
 

@@ -46,14 +46,15 @@ def report(results, length_unit, r_min, log=print):
     variant stopped on a DEM failure (its run file's ``failure`` attribute
     says why; the steps before it are kept, but they are not a result);
     otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
-    the fixed gas with grains displaced more than ``DISPLACED`` r_min;
-    'capillary invasion' when gas invaded but grains stayed within
-    ``DISPLACED``; 'no invasion' otherwise.  Both variants are compared at
-    the last step both completed: after the movable variant stops, the
-    fixed one goes on to its percolation, which only its entry curvature
-    counts.
+    the fixed gas with grains displaced more than ``DISPLACED`` r_min,
+    before the capillary entry: at the last step both variants completed
+    before the fixed gas first spanned (``compared_at``, its curvature);
+    'capillary invasion' when the gas of either variant reached further
+    than ``FURTHER`` by the last step both completed; 'no invasion'
+    otherwise.  (After the movable variant stops, the fixed one goes on
+    alone to its percolation, which only its entry curvature counts.)
 
-    The dict has, per variant (``measures`` at that step): the gas's reach, area,
+    The dict has, per variant (``measures`` at the last step both completed): the gas's reach, area,
     skeleton tips and length and mean width (area over length), trapped
     area, grain displacements (largest and median) and uplift (the mean
     vertical displacement of the grains that started in the top
@@ -90,19 +91,23 @@ def report(results, length_unit, r_min, log=print):
         log(f"outcome: failed ({why})")
         summary.update(verdict="failed", failure=why)
         return summary
-    fixed, movable = summary["fixed"], summary["movable"]
+    entry = np.flatnonzero(results["fixed"].steps["percolated"][:common])
+    before = max((entry[0] if len(entry) else common) - 1, 0)  # the last common step before the fixed gas spans
+    fixed, movable = (measures(results[name], length_unit, r_min, before) for name in ("fixed", "movable"))
     stays = fixed["reach"] < FURTHER
     further = movable["reach"] > fixed["reach"] + FURTHER
     if further and movable["max_displacement"] > DISPLACED:
         verdict = "fracturing"
-    elif max(fixed["reach"], movable["reach"]) > FURTHER:
+    elif max(summary["fixed"]["reach"], summary["movable"]["reach"]) > FURTHER:
         verdict = "capillary invasion"
     else:
         verdict = "no invasion"
-    log(f"check: fixed grains keep the gas near its start (reach < {FURTHER} r_min): {yes_no(stays)}")
-    log(f"check: movable grains take the gas further (> {FURTHER} r_min beyond fixed): {yes_no(further)}")
+    where = (f"at C r_min {fixed['curvature']:g}" +
+             (", the last step before the fixed gas spans" if len(entry) else ""))
+    log(f"check: fixed grains keep the gas near its start (reach < {FURTHER} r_min) {where}: {yes_no(stays)}")
+    log(f"check: movable grains take the gas further (> {FURTHER} r_min beyond fixed) {where}: {yes_no(further)}")
     log(f"outcome: {verdict}")
-    summary["verdict"] = verdict
+    summary.update(verdict=verdict, compared_at=fixed["curvature"])
     return summary
 
 
