@@ -43,7 +43,8 @@ FIELDS = ("description", "r_min_m", "sigma_v_target_Pa", "sigma_v_Pa", "sigma_h_
           "voxels_per_r_min", "c_step", "gamma_N_per_m", "cohesion_Pa", "verdict", "c_move", "pc_move_Pa",
           "c_entry_fixed", "pc_entry_fixed_Pa", "c_percolation_movable", "pc_percolation_movable_Pa",
           "max_displacement_m", "median_displacement_m", "uplift_m", "reach_fixed_m", "reach_movable_m",
-          "gas_area_movable_m2", "opening_length_m", "opening_width_m", "sw_fixed", "sw_movable",
+          "gas_area_movable_m2", "skeleton_length_m", "gas_width_m", "opening_length_m", "opening_width_m",
+          "sw_fixed", "sw_movable",
           "max_displacement_per_r_min", "opening_width_per_r_min", "c_entry", "c_entry_from", "N_f", "N_fc",
           "steps", "wall_s", "failure")
 
@@ -65,7 +66,8 @@ def run_row(finished):
     metres = {"max_displacement_m": movable.get("max_displacement"),
               "median_displacement_m": movable.get("median_displacement"), "uplift_m": movable.get("uplift"),
               "reach_fixed_m": fixed.get("reach"), "reach_movable_m": movable.get("reach"),
-              "opening_length_m": movable.get("skeleton_length"), "opening_width_m": movable.get("width")}
+              "skeleton_length_m": movable.get("skeleton_length"), "gas_width_m": movable.get("width"),
+              "opening_length_m": movable.get("envelope_height"), "opening_width_m": movable.get("envelope_width")}
     row = {name: None if value is None else value * r for name, value in metres.items()}
     area = movable.get("gas_area")
     seconds = sum(sum(variant.get("time", {}).values()) for variant in (fixed, movable))
@@ -82,7 +84,7 @@ def run_row(finished):
         "gas_area_movable_m2": None if area is None else area * r ** 2,
         "sw_fixed": fixed.get("water_saturation"), "sw_movable": movable.get("water_saturation"),
         "max_displacement_per_r_min": movable.get("max_displacement"),
-        "opening_width_per_r_min": movable.get("width"), "steps": movable.get("steps"), "wall_s": seconds,
+        "opening_width_per_r_min": movable.get("envelope_width"), "steps": movable.get("steps"), "wall_s": seconds,
         "failure": out.get("failure")})
     return row
 
@@ -227,20 +229,21 @@ and gathered by `cases/crossover.py` (see [the crossover page](../crossover.md))
 the first curvature (1/r_min) at which a movable grain had moved more than 0.5 r_min; *C_e fixed* and *C perc mov*:
 the first percolating step of the fixed and the movable variant; *N_f* = gamma C_e / (r_min sigma'_v), *N_fc* the
 same with the smallest grains' bond stress added to sigma'_v; *max d*, *uplift* (mean rise of the grains that
-started in the top fifth of the sample) and *width* (gas area over its skeleton's length) of the movable variant at
-its last step; *wall s*: both variants' interface, forces, DEM and I/O seconds."""
+started in the top fifth of the sample) and *width* of the movable variant at its last step (the width of its
+opening: the gas with the grains inside it filled in, its area over its height); *wall s*: both variants'
+interface, forces, DEM and I/O seconds."""
 
 
 def map_figure(rows, median, path):
     """Outcome over (r_min, sigma'_v), seeds side by side, with the line gamma C_e / r_min = sigma'_v."""
-    fig, axes = plot.figure(1, width=5.4, height=4.0)
+    fig, axes = plot.figure(1, width=5.4, height=5.0)
     ax = axes[0]
     seeds = sorted({row["seed"] for row in rows})
     for row in rows:
         colour, marker = STYLE[row["verdict"]]
-        offset = 1.08 ** (seeds.index(row["seed"]) - (len(seeds) - 1) / 2)  # seeds side by side
+        offset = 1.15 ** (seeds.index(row["seed"]) - (len(seeds) - 1) / 2)  # seeds side by side
         ax.scatter(row["r_min_m"] * 1e6 * offset, row["sigma_v_target_Pa"] / 1e3, color=colour, marker=marker,
-                   s=42, zorder=3)
+                   s=40, linewidths=0, zorder=3)
     for verdict in OUTCOMES:
         if any(row["verdict"] == verdict for row in rows):
             colour, marker = STYLE[verdict]
@@ -264,7 +267,7 @@ def map_figure(rows, median, path):
     ax.set_ylabel("vertical effective stress $\\sigma'_v$ (kPa)")
     ax.set_title(f"gas into a compacted sediment, {rows[0]['n_grains']} grains, seeds {', '.join(map(str, seeds))} "
                  "side by side", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     return list(plot.save(fig, path))
 
 

@@ -21,6 +21,12 @@ skeleton
 pathways
     Separate pieces of gas in one node plane across the flow: how many
     channels the gas advances in.
+envelope
+    The body of gas with the grains and gaps inside it filled: its
+    morphological closing by a disk (ball) of a given radius, holes filled.
+    A thin fracture's envelope is a thin band, a cavity's a broad patch,
+    whether or not grains float in it; its area over its extent along an
+    axis is its mean width across that axis.
 openings
     Pairs of grains that were neighbours at the start and that the grain
     moves have pushed at least one grid spacing further apart (a gap the
@@ -173,6 +179,30 @@ def _shifted(mask, offset):
     source = tuple(slice(max(0, o), mask.shape[i] - max(0, -o)) for i, o in enumerate(offset))
     out[target] = mask[source]
     return out
+
+
+def envelope(region, radius):
+    """The envelope (module doc) of ``region``: closed by a disk or ball of ``radius`` nodes, holes filled.
+
+    Parameters
+    ----------
+    region : ndarray of bool, 2D or 3D
+        The body of gas, usually the gas connected to the source.
+    radius : int
+        Radius of the closing's disk (2D) or ball (3D), in nodes: gaps
+        narrower than about twice this are bridged.
+
+    Returns
+    -------
+    ndarray of bool
+        The envelope, of ``region``'s shape; it holds ``region``.
+    """
+    radius = int(radius)
+    axes = np.mgrid[(slice(-radius, radius + 1),) * region.ndim]
+    ball = (axes ** 2).sum(axis=0) <= radius ** 2
+    padded = np.pad(region, radius)   # so that the closing does not erode at the array's faces
+    closed = ndimage.binary_closing(padded, structure=ball)[(slice(radius, -radius or None),) * region.ndim]
+    return ndimage.binary_fill_holes(closed | region)
 
 
 def pathways(gas, index):

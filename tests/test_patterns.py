@@ -4,7 +4,7 @@ import pytest
 
 from lsmpqs.connectivity import face_mask
 from lsmpqs.grid import Grid
-from lsmpqs.patterns import GasPattern, gas_pattern, openings, skeleton_counts, skeleton_length
+from lsmpqs.patterns import GasPattern, envelope, gas_pattern, openings, skeleton_counts, skeleton_length
 
 INLET = (0, -1)   # the face x-
 
@@ -63,6 +63,20 @@ def test_gas_pattern_measures_the_connected_gas_and_the_gas_cut_off():
     assert pattern.length == skeleton_counts(channel).length * 0.5 and 8 * 0.5 <= pattern.length <= 12 * 0.5
     assert gas_pattern(cut_off, source, 0.5) == GasPattern(reach=0.0, volume=0.0, branches=0, junctions=0,
                                                            length=0.0, trapped_volume=1.0)
+
+
+def test_the_envelope_of_gas_around_grains_is_the_patch_they_float_in_and_a_thin_channel_stays_thin():
+    # a 20 x 30 patch of gas with 3-node-wide holes (grains) a node apart, and a channel one node wide
+    patch = np.zeros((40, 40), dtype=bool)
+    patch[5:25, 5:35] = True
+    for i in range(6, 22, 4):
+        for j in range(6, 32, 4):
+            patch[i:i + 3, j:j + 3] = False
+    channel = np.zeros((40, 40), dtype=bool)
+    channel[2:38, 20] = True
+    assert envelope(patch, 2).sum() == 20 * 30   # holes filled, nothing outside the patch (its corners are square)
+    assert (envelope(channel, 2) == channel).all()
+    assert envelope(np.zeros((9, 9, 9), dtype=bool), 2).sum() == 0
 
 
 def test_openings_are_neighbours_pushed_a_grid_spacing_apart_with_gas_between_them():

@@ -12,7 +12,8 @@ import uuid
 
 import numpy as np
 
-from lsmpqs.patterns import gas_pattern
+from lsmpqs.connectivity import gas_connected_to_inlet
+from lsmpqs.patterns import envelope, gas_pattern
 
 FAILURE = "failure"      # run-file attribute: why the variant stopped without a physical result
 OUTCOME = "outcome.json"  # a finished run's parameters, sample and outcome (``write_outcome``)
@@ -25,17 +26,25 @@ def timing(results):
             "dem": float(steps["motion_seconds"].sum()), "io": io}
 
 
-def _pattern(result, step=-1):
-    """Gas pattern after completed ``step`` of a run (from its ``Results``; -1: the last)."""
+def _pattern(result, step, closing):
+    """Gas pattern after completed ``step`` of a run (from its ``Results``; -1: the last), and its envelope.
+
+    The envelope (``lsmpqs.patterns``) of the gas connected to the source,
+    closed by a disk of radius ``closing`` (packing length unit).
+    """
     fields = result.fields()
     gas = fields["phi"] < 0 if step in (-1, len(result.curvature) - 1) else result.phi(step) < 0
-    return gas_pattern(gas, fields["gas_source"] < 0, result.grid.spacing)
+    source = fields["gas_source"] < 0
+    spacing = result.grid.spacing
+    hull = envelope(gas_connected_to_inlet(gas, source), round(closing / spacing))
+    return gas_pattern(gas, source, spacing), hull
 
 
 FURTHER = 2.0        # r_min: gas that reaches this much further than where it started has invaded
 DISPLACED = 0.5      # r_min: a grain moved this far has been pushed aside, not jostled
 TOP_FRACTION = 0.2   # the uplift is that of the grains that started in this top fraction of the sample
 UP_AXIS = 1          # the cases' vertical axis (their outlet is y+)
+ENVELOPE_RADIUS = 2.0  # r_min: the gas's envelope is closed by a disk as large as the largest grains
 
 
 def report(results, length_unit, r_min, log=print):
@@ -55,8 +64,10 @@ def report(results, length_unit, r_min, log=print):
     alone to its percolation, which only its entry curvature counts.)
 
     The dict has, per variant (``measures`` at the last step both completed): the gas's reach, area,
-    skeleton tips and length and mean width (area over length), trapped
-    area, grain displacements (largest and median) and uplift (the mean
+    skeleton tips and length and mean width (area over length), its
+    envelope's area, height (extent along ``UP_AXIS``) and mean width (area
+    over height; the envelope closed by a disk of ``ENVELOPE_RADIUS``),
+    trapped area, grain displacements (largest and median) and uplift (the mean
     vertical displacement of the grains that started in the top
     ``TOP_FRACTION`` of the sample), all in r_min and r_min^2; the
     curvature (1/r_min) and Pc (Pa) of the first step at which a grain had
@@ -128,11 +139,16 @@ def measures(result, length_unit, r_min, step=-1):
     curvature = result.curvature * r_min / length_unit
     moved = np.flatnonzero(displacement.max(axis=1) > DISPLACED)
     percolated = np.flatnonzero(steps["percolated"])
-    pattern = _pattern(result, step)
+    pattern, hull = _pattern(result, step, ENVELOPE_RADIUS * r_min / length_unit)
     length = pattern.length * scale
+    hull_area = float(hull.sum()) * (result.grid.spacing * scale) ** hull.ndim
+    rows = np.moveaxis(hull, UP_AXIS, 0).reshape(hull.shape[UP_AXIS], -1).any(axis=1)
+    hull_height = float(rows.sum()) * result.grid.spacing * scale
     return {"curvature": float(curvature[step]), "pc": float(pc[step]),
             "reach": pattern.reach * scale, "branches": pattern.branches, "gas_area": pattern.volume * scale ** 2,
             "skeleton_length": length, "width": pattern.volume * scale ** 2 / length if length else 0.0,
+            "envelope_area": hull_area, "envelope_height": hull_height,
+            "envelope_width": hull_area / hull_height if hull_height else 0.0,
             "trapped_area": pattern.trapped_volume * scale ** 2, "percolated": bool(steps["percolated"][step]),
             "max_displacement": float(displacement[step].max()),
             "median_displacement": float(np.median(displacement[step])),
