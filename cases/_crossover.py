@@ -46,7 +46,7 @@ FIELDS = ("description", "r_min_m", "sigma_v_target_Pa", "sigma_v_Pa", "sigma_h_
           "gas_area_movable_m2", "skeleton_length_m", "gas_width_m", "opening_length_m", "opening_width_m",
           "sw_fixed", "sw_movable",
           "max_displacement_per_r_min", "opening_width_per_r_min", "c_entry", "c_entry_from", "N_f", "N_fc",
-          "steps", "wall_s", "failure")
+          "steps", "unsettled_steps", "wall_s", "failure")
 
 
 def read_table(path):
@@ -84,7 +84,8 @@ def run_row(finished):
         "gas_area_movable_m2": None if area is None else area * r ** 2,
         "sw_fixed": fixed.get("water_saturation"), "sw_movable": movable.get("water_saturation"),
         "max_displacement_per_r_min": movable.get("max_displacement"),
-        "opening_width_per_r_min": movable.get("envelope_width"), "steps": movable.get("steps"), "wall_s": seconds,
+        "opening_width_per_r_min": movable.get("envelope_width"), "steps": movable.get("steps"),
+        "unsettled_steps": movable.get("unsettled_steps"), "wall_s": seconds,
         "failure": out.get("failure")})
     return row
 

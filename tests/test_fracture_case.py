@@ -89,13 +89,19 @@ def test_fixed_grains_hold_the_gas_movable_grains_open_a_path(smoke):
 
 
 def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
-    _, folder = smoke
+    out, folder = smoke
     with h5py.File(os.path.join(folder, "fixed.h5"), "r") as fixed, \
             h5py.File(os.path.join(folder, "movable.h5"), "r") as movable:
         assert "dem" not in fixed.attrs["effects"] and "dem_steps" not in fixed["steps"]
         assert np.all(fixed["steps/centres"][...] == fixed["steps/centres"][0]), "fixed grains moved"
         assert "dem" in movable.attrs["effects"] and "cohesion" in movable.attrs["effects"]
         assert movable["steps/dem_steps"][...].sum() > 0
+        # the smoke's first two steps end at DEM equilibrium; its opening step (C r_min 1.5, grains pushed
+        # 4-5 r_min) ends on its last round with the grains still being pushed
+        settled = movable["steps/settled"][...]
+        assert settled.tolist() == [True, True, False], settled
+    (last_row,) = [line for line in out.splitlines() if line.startswith("[  3/3]")]
+    assert last_row.endswith("GRAINS STILL MOVING"), last_row
     assert_fields_sound(os.path.join(folder, "movable.h5"))
     for figure in ("capillary_curves.png", "gas_configurations.png", "capillary_curves.pdf",
                    "gas_configurations.pdf"):

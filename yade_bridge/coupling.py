@@ -18,7 +18,13 @@ interface at rest at curvature C, the step repeats
    interface re-equilibrated at the same C,
 
 until no grain moved more than ``move_tolerance`` (in units of the smallest
-radius) in a round, or after ``max_rounds`` rounds.
+radius) in a round, or after ``max_rounds`` rounds.  A step whose last
+round did not end on the DEM's equilibrium (but on ``round_displacement``
+or ``max_dem_steps``) is recorded as not settled (the step's ``settled``
+extra): its grains were still being pushed when it ended.  Past the
+pressure at which the gas opens the sample there may be no equilibrium to
+reach, and the grains then move by the rounds' displacement limits rather
+than by the pressure increment.
 
 Units: lsmpqs works in ``length_unit`` metres (the cases use r_min), YADE in
 metres.  A 2D force per unit depth is scale-free in this convention
@@ -100,7 +106,8 @@ class DemGrains:
         self.layer = layer()
         self.r_min = min(O.bodies[i].shape.radius for i in self.layer.grain_ids) / self.length_unit
         self.log = None  # a print-like callable told of every DEM round as it ends (progress)
-        self._dem_steps, self._capped, self._rounds = 0, False, 0  # of the step in progress (propose, report)
+        # of the step in progress (propose, report); settled: its last round ended on the DEM's equilibrium
+        self._dem_steps, self._capped, self._rounds, self._settled = 0, False, 0, False
 
     def forces(self, solver, curvature):
         s = self.scene
@@ -117,15 +124,17 @@ class DemGrains:
         if round_index == 0:
             self._dem_steps, self._capped, self._rounds = 0, False, 0
         self._rounds += 1
+        self._settled = False
         self.apply(forces.total)
-        steps, hit_cap = self._run_round()
+        steps, ended = self._run_round()
         self._dem_steps += steps
-        self._capped |= hit_cap
+        self._capped |= ended == "cap"
         centres = positions(self.layer.grain_ids) / self.length_unit
         moved = np.linalg.norm(centres - packing.centres, axis=1) / self.r_min
         if self.log is not None:
             self.log(f"  ... DEM round {self._rounds}/{self.settings.max_rounds}: {steps} DEM steps"
-                     f"{' (capped)' if hit_cap else ''}, grains moved up to {moved.max():.3f} r_min")
+                     f"{' (capped)' if ended == 'cap' else ''}, grains moved up to {moved.max():.3f} r_min")
+        self._settled = ended == "equilibrium"
         return None if moved.max() < self.settings.move_tolerance else centres
 
     def report(self, start, centres):
@@ -133,6 +142,7 @@ class DemGrains:
         stresses = wall_stresses(self.layer.depth)
         displacement = np.linalg.norm(centres - start, axis=1) / self.r_min
         extras = {"dem_steps": int(self._dem_steps), "dem_capped": bool(self._capped), "rounds": int(self._rounds),
+                  "settled": bool(self._settled),
                   "max_displacement": float(displacement.max()), "median_displacement": float(np.median(displacement)),
                   "sigma_v": float(stresses["sigma_v"]), "sigma_h": float(stresses["sigma_h"])}
         return int((displacement > self.settings.move_tolerance).sum()), extras
@@ -147,7 +157,7 @@ class DemGrains:
             O.forces.setPermF(body, (fx * depth, fy * depth, 0.0))
 
     def _run_round(self):
-        """DEM steps until equilibrium, the round's displacement or the cap; returns (steps, cap reached)."""
+        """DEM steps until equilibrium, the round's displacement or the cap; (steps, which of the three ended it)."""
         cfg = self.settings
         ids = self.layer.grain_ids
         start = positions(ids)
@@ -161,10 +171,10 @@ class DemGrains:
             previous, stresses = stresses, self._stresses()
             steady = np.all(np.abs(stresses - previous) <= cfg.stress_tolerance * np.abs(previous).max())
             if utils.unbalancedForce() < cfg.unbalanced_tolerance and steady:  # NaN (no contacts) fails
-                return taken, False
+                return taken, "equilibrium"
             if np.linalg.norm(positions(ids) - start, axis=1).max() > limit:
-                return taken, False
-        return taken, True
+                return taken, "displacement"
+        return taken, "cap"
 
     def _stresses(self):
         s = wall_stresses(self.layer.depth)

@@ -214,6 +214,7 @@ def _table_row(step, curvature, pc, records, reaches, extras, seconds):
             f"{reach_f:6.1f}/{reach_m:<7.1f} {x['sigma_v'] / 1e3:7.2f} "
             f"{x['sigma_h'] / 1e3:7.2f} {seconds:7.1f}"
             + ("  DEM CAPPED" if x["dem_capped"] else "")
+            + ("" if x["settled"] else "  GRAINS STILL MOVING")
             + ("" if rec_m.converged and rec_f.converged else "  INTERFACE NOT AT REST"))
 
 

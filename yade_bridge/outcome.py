@@ -72,7 +72,8 @@ def report(results, length_unit, r_min, log=print):
     ``TOP_FRACTION`` of the sample), all in r_min and r_min^2; the
     curvature (1/r_min) and Pc (Pa) of the first step at which a grain had
     moved more than ``DISPLACED`` and of the first percolating step (None
-    when none did); Sw, steps and the time split; and 'verdict'.
+    when none did); Sw, steps, the steps that ended with grains still
+    moving (``yade_bridge.coupling``) and the time split; and 'verdict'.
     """
     summary, failures = {}, {}
     for name, result in results.items():
@@ -156,6 +157,7 @@ def measures(result, length_unit, r_min, step=-1):
             "c_move": _at(curvature, moved), "pc_move": _at(pc, moved),
             "c_percolation": _at(curvature, percolated), "pc_percolation": _at(pc, percolated),
             "water_saturation": float(steps["water_saturation"][step]),
+            "unsettled_steps": int((~steps["settled"]).sum()) if "settled" in steps else 0,
             "steps": len(steps["curvature"]), "time": timing(result)}
 
 
