@@ -23,7 +23,7 @@ readme-figures: fracture
 	cp runs/fracture/gas_configurations.png docs/figures/fracture_gas.png
 	cp runs/fracture/capillary_curves.png docs/figures/fracture_curves.png
 
-# the crossover map: fracture.py over r_min and sigma'_v, two runs at once (about 30 min on 2 cores); run
+# the crossover map: fracture.py over r_min and sigma'_v, two runs at once (about 13 min on 2 cores); run
 # again, it finishes what a stop left and skips finished runs. CROSSOVER_SETTING=full: 300 grains, 3 seeds
 CROSSOVER_DIR ?= runs/crossover
 CROSSOVER_SETTING ?= quick

@@ -3,7 +3,7 @@
     python3 cases/crossover.py table runs/crossover            # the quick map's table: 8 r_min x 3 sigma'_v x 2 seeds
     python3 cases/crossover.py run runs/crossover              # its lines with yade-batch, two at once, one thread each
     python3 cases/crossover.py gather runs/crossover           # crossover.csv and the figures, from the finished runs
-    make crossover                                             # the three, about 30 min on 2 cores
+    make crossover                                             # the three, about 13 min on 2 cores
 
     sbatch --array=1-48 --output='runs/crossover/logs/slurm-%A_%a.log' cases/crossover.sbatch runs/crossover
                                                                # the same lines as a SLURM job array (docs/crossover.md)
@@ -33,7 +33,7 @@ CASES = os.path.dirname(os.path.abspath(__file__))
 FRACTURE = os.path.join(CASES, "fracture.py")
 TABLE = "crossover.table"
 MICRO = 1e-6
-# the grid, grains and schedule of each setting; the quick map fits in about 30 min on this 2-core machine
+# the grid, grains and schedule of each setting; the quick map takes about 13 min on a 2-core machine
 SETTINGS = {
     "quick": dict(r_min=(1, 3, 10, 20, 30, 50, 100, 300), sigma_v=(1e3, 1e4, 1e5), seeds=(1, 2), n_grains=60,
                   voxels_per_r_min=5, c_start=0.5, c_stop=8.0, c_step=0.5, max_dem_steps=30000),
