@@ -211,7 +211,7 @@ def summary_text(rows, median):
 def _run_table(rows):
     """Markdown table of the runs, the columns a reader compares."""
     head = ("r_min um", "sigma'_v kPa", "seed", "outcome", "C move", "C_e fixed", "C perc mov", "N_f", "N_fc",
-            "max d / r_min", "uplift um", "width / r_min", "Sw mov", "wall s")
+            "max d / r_min", "uplift / r_min", "width / r_min", "Sw mov", "wall s")
 
     def cell(value, form):
         return "-" if value is None else format(value, form)
@@ -222,7 +222,7 @@ def _run_table(rows):
             f"{row['r_min_m'] * 1e6:g}", f"{row['sigma_v_target_Pa'] / 1e3:g}", str(row["seed"]), row["verdict"],
             cell(row["c_move"], ".2f"), cell(row["c_entry_fixed"], ".2f"), cell(row["c_percolation_movable"], ".2f"),
             cell(row["N_f"], ".3g"), cell(row["N_fc"], ".3g"), cell(row["max_displacement_per_r_min"], ".2f"),
-            cell(None if row["uplift_m"] is None else row["uplift_m"] * 1e6, ".2f"),
+            cell(row["uplift_per_r_min"], ".2f"),
             cell(row["opening_width_per_r_min"], ".2f"), cell(row["sw_movable"], ".3f"),
             f"{row['wall_s']:.0f}"]) + " |")
     return "\n".join(lines)
@@ -233,7 +233,8 @@ def page_section(results, folder, rows, summary, paths):
     import shutil
     first = rows[0]
     heading = (f"{len({r['r_min_m'] for r in rows})} r_min x {len({r['sigma_v_target_Pa'] for r in rows})} sigma'_v"
-               f", {first['n_grains']} grains, {first['voxels_per_r_min']} voxels per r_min, C step {first['c_step']}")
+               f" x {len({r['seed'] for r in rows})} seeds, {first['n_grains']} grains, "
+               f"{first['voxels_per_r_min']} voxels per r_min, C step {first['c_step']}")
     os.makedirs(results, exist_ok=True)
     names = []
     for path in paths:
@@ -241,8 +242,10 @@ def page_section(results, folder, rows, summary, paths):
             name = f"crossover_{first['n_grains']}grains_{os.path.basename(path)}"
             shutil.copy(path, os.path.join(results, name))
             names.append(name)
+    csv_name = f"crossover_{first['n_grains']}grains.csv"
+    shutil.copy(os.path.join(folder, "crossover.csv"), os.path.join(results, csv_name))
     figures = "\n\n".join(f"![{name}]({name})" for name in names)
-    text = f"{summary}\n\n{figures}\n\n{_run_table(rows)}\n\nCSV: `{os.path.join(folder, 'crossover.csv')}`."
+    text = f"{summary}\n\n{figures}\n\n{_run_table(rows)}\n\nEvery column of every run: [{csv_name}]({csv_name})."
     path = write_page(results, "crossover", "Fracturing or capillary invasion: the crossover map", ABOUT,
                       {heading: text})
     print(f"written: {path}")
