@@ -54,10 +54,11 @@ def report(results, length_unit, r_min, log=print):
     ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
     variant stopped on a DEM failure (its run file's ``failure`` attribute
     says why; the steps before it are kept, but they are not a result);
-    otherwise 'fracturing' when the movable gas reached ``FURTHER`` beyond
-    the fixed gas with grains displaced more than ``DISPLACED`` r_min,
-    before the capillary entry: at the last step both variants completed
-    before the fixed gas first spanned (``compared_at``, its curvature);
+    otherwise 'fracturing' when, before the capillary entry, the fixed
+    gas stayed near its start (reach below ``FURTHER``) and the movable gas
+    reached ``FURTHER`` beyond it with grains displaced more than
+    ``DISPLACED`` r_min: at the last step both variants completed before
+    the fixed gas first spanned (``compared_at``, its curvature);
     'capillary invasion' when the gas of either variant reached further
     than ``FURTHER`` by the last step both completed; 'no invasion'
     otherwise.  (After the movable variant stops, the fixed one goes on
@@ -108,7 +109,7 @@ def report(results, length_unit, r_min, log=print):
     fixed, movable = (measures(results[name], length_unit, r_min, before) for name in ("fixed", "movable"))
     stays = fixed["reach"] < FURTHER
     further = movable["reach"] > fixed["reach"] + FURTHER
-    if further and movable["max_displacement"] > DISPLACED:
+    if stays and further and movable["max_displacement"] > DISPLACED:
         verdict = "fracturing"
     elif max(summary["fixed"]["reach"], summary["movable"]["reach"]) > FURTHER:
         verdict = "capillary invasion"
