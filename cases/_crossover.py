@@ -29,8 +29,9 @@ Lifted
     by more than ``LIFTED`` r_min on average: the gas made room for itself
     by lifting the overburden (the lateral walls are fixed, so an opening
     of area A in a sample of width W lifts it by about A / W).  A run can
-    fracture by the verdict's rule (its gas ahead of the fixed gas, a grain
-    moved more than 0.5 r_min) through local rearrangement alone; the
+    fracture by the verdict's rule (the fixed gas near its start, the
+    movable gas ahead of it, a grain moved more than 0.5 r_min) through
+    local rearrangement alone; the
     crossover is also given counting only lifted runs as fracturing.
 """
 import ast
@@ -53,9 +54,8 @@ FIELDS = ("description", "r_min_m", "sigma_v_target_Pa", "sigma_v_Pa", "sigma_h_
           "c_entry_fixed", "pc_entry_fixed_Pa", "c_percolation_movable", "pc_percolation_movable_Pa",
           "max_displacement_m", "median_displacement_m", "uplift_m", "reach_fixed_m", "reach_movable_m",
           "gas_area_movable_m2", "skeleton_length_m", "gas_width_m", "opening_length_m", "opening_width_m",
-          "sw_fixed", "sw_movable",
-          "max_displacement_per_r_min", "uplift_per_r_min", "opening_width_per_r_min", "c_entry", "c_entry_from", "N_f", "N_fc",
-          "steps", "unsettled_steps", "wall_s", "failure")
+          "sw_fixed", "sw_movable", "max_displacement_per_r_min", "uplift_per_r_min", "opening_width_per_r_min",
+          "c_entry", "c_entry_from", "N_f", "N_fc", "steps", "unsettled_steps", "wall_s", "failure")
 
 
 def read_table(path):
