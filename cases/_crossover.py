@@ -24,15 +24,6 @@ Crossover
     did not, when every fracturing run has the larger N_f (otherwise the
     two overlap, and both are reported).  Runs that failed (a DEM blow-up)
     or did not finish are left out.
-Lifted
-    A run that fractured and raised the grains of the sample's top fifth
-    by more than ``LIFTED`` r_min on average: the gas made room for itself
-    by lifting the overburden (the lateral walls are fixed, so an opening
-    of area A in a sample of width W lifts it by about A / W).  A run can
-    fracture by the verdict's rule (the fixed gas near its start, the
-    movable gas ahead of it, a grain moved more than 0.5 r_min) through
-    local rearrangement alone; the
-    crossover is also given counting only lifted runs as fracturing.
 """
 import ast
 import csv
@@ -46,7 +37,6 @@ from lsmpqs.pages import write_page
 from yade_bridge.outcome import OUTCOME
 
 OUTCOMES = ("fracturing", "capillary invasion", "no invasion", "failed")
-LIFTED = 0.5   # r_min: a fracturing run whose top rose more than this lifted the overburden
 STYLE = {"fracturing": ("#d62728", "^"), "capillary invasion": ("#1f77b4", "o"), "no invasion": ("#7f7f7f", "s"),
          "failed": ("black", "x")}
 FIELDS = ("description", "r_min_m", "sigma_v_target_Pa", "sigma_v_Pa", "sigma_h_Pa", "seed", "n_grains",
@@ -117,28 +107,15 @@ def add_fracturing_numbers(rows):
     return median
 
 
-def fractured(row):
-    """The run's verdict is fracturing."""
-    return row["verdict"] == "fracturing"
-
-
-def lifted(row):
-    """The run fractured and the gas made room for itself by lifting the overburden (module doc)."""
-    return fractured(row) and row["uplift_per_r_min"] > LIFTED
-
-
-def crossovers(rows, number="N_f", opened=fractured):
-    """Per (sigma'_v, seed): (sigma_v, seed, low, high, crossover or None) along r_min (module doc).
-
-    ``opened(row)`` says which runs count as fracturing (``fractured`` or ``lifted``).
-    """
+def crossovers(rows, number="N_f"):
+    """Per (sigma'_v, seed): (sigma_v, seed, low, high, crossover or None) along r_min (module doc)."""
     found = []
     groups = sorted({(row["sigma_v_target_Pa"], row["seed"]) for row in rows})
     for sigma, seed in groups:
         group = [row for row in rows if (row["sigma_v_target_Pa"], row["seed"]) == (sigma, seed)
                  and row["verdict"] != "failed" and row[number] is not None]
-        fracturing = [row[number] for row in group if opened(row)]
-        other = [row[number] for row in group if not opened(row)]
+        fracturing = [row[number] for row in group if row["verdict"] == "fracturing"]
+        other = [row[number] for row in group if row["verdict"] != "fracturing"]
         if not fracturing or not other:
             continue  # no crossover inside the range of r_min
         low, high = max(other), min(fracturing)
@@ -190,10 +167,8 @@ def summary_text(rows, median):
         lines.append("No fixed-grain run percolated: C_e is not measured, and neither N_f nor the line is drawn.")
     counts = {verdict: sum(row["verdict"] == verdict for row in rows) for verdict in OUTCOMES}
     lines.append("Outcomes: " + ", ".join(f"{verdict} {count}" for verdict, count in counts.items() if count) + ".")
-    for number, name, opened in (("N_f", "N_f", fractured), ("N_fc", "N_fc (with cohesion)", fractured),
-                                 ("N_f", f"N_f, counting as fracturing only runs that lifted the overburden by more "
-                                         f"than {LIFTED:g} r_min", lifted)):
-        found = crossovers(rows, number, opened)
+    for number, name in (("N_f", "N_f"), ("N_fc", "N_fc (with cohesion)")):
+        found = crossovers(rows, number)
         clean = [c for sigma, seed, low, high, c in found if c is not None]
         overlaps = [(sigma, seed, low, high) for sigma, seed, low, high, c in found if c is None]
         if not found:
@@ -262,28 +237,21 @@ opening: the gas with the grains inside it filled in, its area over its height);
 interface, forces, DEM and I/O seconds."""
 
 
-def _marker(row):
-    """scatter() style of a run: colour and shape by verdict, hollow for fracturing that did not lift the overburden."""
-    colour, marker = STYLE[row["verdict"]]
-    if fractured(row) and not lifted(row):
-        return dict(marker=marker, facecolors="none", edgecolors=colour, linewidths=1.2)
-    return dict(marker=marker, color=colour, linewidths=0)
-
-
 def _legend(ax, rows, target=None, **kwargs):
-    """Legend (on ``target``, default ``ax``) of the outcomes present, the hollow marker, and what ``ax`` labels."""
+    """Legend (on ``target``, default ``ax``) of the outcomes present and of what ``ax`` labels."""
     for verdict in OUTCOMES:
         if any(row["verdict"] == verdict for row in rows):
             colour, marker = STYLE[verdict]
-            label = f"{verdict}, overburden lifted > {LIFTED:g} r$_{{min}}$" if verdict == "fracturing" else verdict
-            ax.scatter([], [], color=colour, marker=marker, label=label)
-    if any(fractured(row) and not lifted(row) for row in rows):
-        colour, marker = STYLE["fracturing"]
-        ax.scatter([], [], marker=marker, facecolors="none", edgecolors=colour, linewidths=1.2,
-                   label="fracturing, not lifted")
+            ax.scatter([], [], color=colour, marker=marker, label=verdict)
     handles, labels = ax.get_legend_handles_labels()
-    order = sorted(range(len(labels)), key=lambda i: not labels[i].startswith(OUTCOMES))  # outcomes first
+    order = sorted(range(len(labels)), key=lambda i: labels[i] not in OUTCOMES)  # outcomes first
     return (target or ax).legend([handles[i] for i in order], [labels[i] for i in order], fontsize=7, **kwargs)
+
+
+def _marker(row):
+    """scatter() style of a run: colour and shape by its verdict."""
+    colour, marker = STYLE[row["verdict"]]
+    return dict(marker=marker, color=colour, linewidths=0)
 
 
 def map_figure(rows, median, path):
@@ -318,16 +286,16 @@ def map_figure(rows, median, path):
 
 
 def number_figure(rows, path):
-    """Outcome against N_f, one row of markers per stress; the crossovers by the verdict and by lifting."""
-    fig, axes = plot.figure(2, width=3.6, height=4.2)
+    """Outcome against N_f and N_fc, one row of markers per stress, the crossovers marked."""
+    fig, axes = plot.figure(2, width=3.6, height=4.0)
     stresses = sorted({row["sigma_v_target_Pa"] for row in rows})
-    for ax, opened, title in ((axes[0], fractured, "crossover: fracturing by the verdict"),
-                              (axes[1], lifted, f"crossover: fracturing that lifted > {LIFTED:g} r$_{{min}}$")):
+    for ax, (number, title) in zip(axes, (("N_f", "$N_f = \\gamma C_e / (r_{min} \\sigma'_v)$"),
+                                          ("N_fc", "$N_{fc} = \\gamma C_e / (r_{min} (\\sigma'_v + c))$"))):
         for row in rows:
-            if row["N_f"] is not None:
+            if row[number] is not None:
                 level = stresses.index(row["sigma_v_target_Pa"]) + 0.12 * (row["seed"] - 1.5)
-                ax.scatter(row["N_f"], level, s=36, zorder=3, **_marker(row))
-        for sigma, seed, low, high, crossover in crossovers(rows, "N_f", opened):
+                ax.scatter(row[number], level, s=36, zorder=3, **_marker(row))
+        for sigma, seed, low, high, crossover in crossovers(rows, number):
             if crossover is not None:
                 level = stresses.index(sigma) + 0.12 * (seed - 1.5)
                 ax.plot([crossover] * 2, [level - 0.1, level + 0.1], color="black", linewidth=1.5)
@@ -335,10 +303,9 @@ def number_figure(rows, path):
         ax.set_xscale("log")
         ax.set_yticks(range(len(stresses)), [f"{s / 1e3:g}" for s in stresses])
         ax.set_ylim(-0.6, len(stresses) - 0.4)
-        ax.set_xlabel("$N_f = \\gamma C_e / (r_{min} \\sigma'_v)$")
+        ax.set_xlabel(title)
         ax.set_ylabel("$\\sigma'_v$ (kPa)")
-        ax.set_title(title, fontsize=8)
     axes[0].plot([], [], color="black", linewidth=1.5, label="crossover (per seed)")
-    _legend(axes[0], rows, target=fig, loc="lower center", ncol=2)
-    fig.subplots_adjust(left=0.1, right=0.97, top=0.93, bottom=0.3, wspace=0.3)
+    _legend(axes[0], rows, target=fig, loc="lower center", ncol=3)
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.95, bottom=0.27, wspace=0.3)
     return list(plot.save(fig, path, tight=False))

@@ -28,12 +28,12 @@ import crossover  # noqa: E402
 GAMMA, C_ENTRY = 0.05, 4.0
 
 
-def finish(run, verdict, c_entry=C_ENTRY, cohesion=0.0, uplift=0.2):
+def finish(run, verdict, c_entry=C_ENTRY, cohesion=0.0):
     """Write the outcome.json of a finished run of cases/fracture.py (the fields gather reads) for a table line."""
     r_min, sigma_v = run["r_min"], run["sigma_v"]
     os.makedirs(run["out"])
     variant = {"reach": 3.0, "gas_area": 20.0, "skeleton_length": 10.0, "width": 2.0, "max_displacement": 1.0,
-               "median_displacement": 0.1, "uplift": uplift, "c_move": 1.0, "pc_move": GAMMA / r_min,
+               "median_displacement": 0.1, "uplift": 0.2, "c_move": 1.0, "pc_move": GAMMA / r_min,
                "c_percolation": c_entry, "pc_percolation": None if c_entry is None else GAMMA * c_entry / r_min,
                "water_saturation": 0.5, "steps": 4, "time": {"interface": 1.0, "forces": 0.0, "dem": 1.0, "io": 0.0}}
     parameters = dict(run, gamma=GAMMA, c0=1e4)
@@ -69,7 +69,7 @@ def test_gather_measures_the_entry_and_puts_the_crossover_between_the_last_fract
     # sigma'_v = 10 kPa, C_e = 4: N_f = 0.2 / (r_min 1e4) = 20 / r_min[um]; fracturing up to 10 um
     table, runs = sweep_of(tmp_path, [1, 3, 10, 30, 100, 300])
     for r, verdict in {1: "fracturing", 10: "fracturing", 30: "capillary invasion", 100: "capillary invasion"}.items():
-        finish(runs[r], verdict, uplift=1.0 if r == 1 else 0.2)   # only the 1 um run lifted its overburden
+        finish(runs[r], verdict)
     finish(runs[300], "no invasion", c_entry=None)   # its fixed gas never spanned; r = 3 um never ran
     assert _crossover.gather(str(tmp_path), table) == 0
     with open(tmp_path / "crossover.csv") as handle:
@@ -80,8 +80,6 @@ def test_gather_measures_the_entry_and_puts_the_crossover_between_the_last_fract
     assert float(rows[1]["max_displacement_m"]) == pytest.approx(1e-6)  # 1 r_min, in metres
     ((sigma, seed, low, high, found),) = _crossover.crossovers(gathered(table))
     assert (low, high) == pytest.approx((20 / 30, 20 / 10)) and found == pytest.approx(np.sqrt(low * high))
-    ((_, _, low, high, found),) = _crossover.crossovers(gathered(table), opened=_crossover.lifted)
-    assert (low, high) == pytest.approx((20 / 10, 20 / 1)) and found == pytest.approx(np.sqrt(low * high))
     assert (tmp_path / "crossover_map.png").exists() and (tmp_path / "fracturing_number.png").exists()
 
 

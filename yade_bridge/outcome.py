@@ -41,7 +41,7 @@ def _pattern(result, step, closing):
 
 
 FURTHER = 2.0        # r_min: gas that reaches this much further than where it started has invaded
-DISPLACED = 0.5      # r_min: a grain moved this far has been pushed aside, not jostled
+DISPLACED = 0.5      # r_min: a grain, or the sample's top, moved this far has been pushed, not jostled
 TOP_FRACTION = 0.2   # the uplift is that of the grains that started in this top fraction of the sample
 UP_AXIS = 1          # the cases' vertical axis (their outlet is y+)
 ENVELOPE_RADIUS = 2.0  # r_min: the gas's envelope is closed by a disk as large as the largest grains
@@ -54,11 +54,13 @@ def report(results, length_unit, r_min, log=print):
     ``r_min`` (m), the smallest grain radius.  Outcome: 'failed' when a
     variant stopped on a DEM failure (its run file's ``failure`` attribute
     says why; the steps before it are kept, but they are not a result);
-    otherwise 'fracturing' when, before the capillary entry, the fixed
-    gas stayed near its start (reach below ``FURTHER``) and the movable gas
-    reached ``FURTHER`` beyond it with grains displaced more than
-    ``DISPLACED`` r_min: at the last step both variants completed before
-    the fixed gas first spanned (``compared_at``, its curvature);
+    otherwise 'fracturing' when, before the capillary entry, the movable
+    gas reached ``FURTHER`` beyond the fixed gas and the grains made room
+    for it by lifting the overburden (the uplift, below, above
+    ``DISPLACED`` r_min: the lateral walls are fixed, so an opening of area
+    A in a sample of width W lifts it by about A / W, while grains that
+    only rearrange lift nothing): at the last step both variants completed
+    before the fixed gas first spanned (``compared_at``, its curvature);
     'capillary invasion' when the gas of either variant reached further
     than ``FURTHER`` by the last step both completed; 'no invasion'
     otherwise.  (After the movable variant stops, the fixed one goes on
@@ -109,7 +111,8 @@ def report(results, length_unit, r_min, log=print):
     fixed, movable = (measures(results[name], length_unit, r_min, before) for name in ("fixed", "movable"))
     stays = fixed["reach"] < FURTHER
     further = movable["reach"] > fixed["reach"] + FURTHER
-    if stays and further and movable["max_displacement"] > DISPLACED:
+    lifted = movable["uplift"] > DISPLACED
+    if further and lifted:
         verdict = "fracturing"
     elif max(summary["fixed"]["reach"], summary["movable"]["reach"]) > FURTHER:
         verdict = "capillary invasion"
@@ -119,6 +122,8 @@ def report(results, length_unit, r_min, log=print):
              (", the last step before the fixed gas spans" if len(entry) else ""))
     log(f"check: fixed grains keep the gas near its start (reach < {FURTHER} r_min) {where}: {yes_no(stays)}")
     log(f"check: movable grains take the gas further (> {FURTHER} r_min beyond fixed) {where}: {yes_no(further)}")
+    log(f"check: the grains lift the overburden (top fifth up by > {DISPLACED} r_min, now {movable['uplift']:.2f}) "
+        f"{where}: {yes_no(lifted)}")
     log(f"outcome: {verdict}")
     summary.update(verdict=verdict, compared_at=fixed["curvature"])
     return summary
