@@ -108,7 +108,8 @@ def report(results, length_unit, r_min, log=print):
         return summary
     entry = np.flatnonzero(results["fixed"].steps["percolated"][:common])
     before = max((entry[0] if len(entry) else common) - 1, 0)  # the last common step before the fixed gas spans
-    fixed, movable = (measures(results[name], length_unit, r_min, before) for name in ("fixed", "movable"))
+    fixed, movable = (summary[name] if before == max(common, 1) - 1 else
+                      measures(results[name], length_unit, r_min, before) for name in ("fixed", "movable"))
     stays = fixed["reach"] < FURTHER
     further = movable["reach"] > fixed["reach"] + FURTHER
     lifted = movable["uplift"] > DISPLACED
