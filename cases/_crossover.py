@@ -29,6 +29,7 @@ import ast
 import csv
 import json
 import os
+import shutil
 
 import numpy as np
 
@@ -48,13 +49,19 @@ FIELDS = ("description", "r_min_m", "sigma_v_target_Pa", "sigma_v_Pa", "sigma_h_
           "c_entry", "c_entry_from", "N_f", "N_fc", "steps", "unsettled_steps", "wall_s", "failure")
 
 
+def table_lines(path):
+    """The lines of a yade-batch table that are not comments or blank: (line number from 1, as yade-batch counts,
+    the line's cells); the first is the header."""
+    with open(path) as handle:
+        return [(number, line.split()) for number, line in enumerate(handle, 1)
+                if line.strip() and not line.lstrip().startswith("#")]
+
+
 def read_table(path):
     """The runs of a yade-batch table: one dict per line, the description as text, the rest as Python literals."""
-    with open(path) as handle:
-        lines = [line.split() for line in handle if line.strip() and not line.lstrip().startswith("#")]
-    header = lines[0]
-    return [{name: value if name == "description" else ast.literal_eval(value) for name, value in zip(header, line)}
-            for line in lines[1:]]
+    (_, header), *runs = table_lines(path)
+    return [{name: value if name == "description" else ast.literal_eval(value) for name, value in zip(header, cells)}
+            for _, cells in runs]
 
 
 def run_row(finished):
@@ -205,7 +212,6 @@ def _run_table(rows):
 
 def page_section(results, folder, rows, summary, paths):
     """Write the section of ``results``/crossover.md for this sweep, figures copied beside the page."""
-    import shutil
     first = rows[0]
     heading = (f"{len({r['r_min_m'] for r in rows})} r_min x {len({r['sigma_v_target_Pa'] for r in rows})} sigma'_v"
                f" x {len({r['seed'] for r in rows})} seeds, {first['n_grains']} grains, "

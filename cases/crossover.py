@@ -79,10 +79,7 @@ def write_table(folder, setting, r_min=None, sigma_v=None, seeds=None):
 
 def data_lines(table):
     """File line numbers (from 1, as yade-batch counts) of the runs in ``table``: not comments, not the header."""
-    with open(table) as handle:
-        numbered = [(number, line) for number, line in enumerate(handle, 1) if line.strip()
-                    and not line.lstrip().startswith("#")]
-    return [number for number, _ in numbered[1:]]
+    return [number for number, _ in _crossover.table_lines(table)[1:]]
 
 
 def one_thread(environment):

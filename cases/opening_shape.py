@@ -19,6 +19,7 @@ against Pc.  Each run stops where a grain leaves the flow domain
 """
 import argparse
 import os
+import shutil
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -127,7 +128,6 @@ def main(argv=None):
     paths = figure(runs, os.path.join(out, "opening_shape.png"))
     print(f"figure: {paths[0]}")
     if args.results:
-        import shutil
         shutil.copy(paths[0], os.path.join(args.results, "opening_shape.png"))
         onsets = "; ".join(f"dC {step:g}: {_onset(rows)}" for step, rows in runs.items())
         ends = "; ".join(f"dC {step:g}: {len(rows)} steps to C r_min {rows[-1]['curvature']:g} "

@@ -115,14 +115,13 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
     first = min(done.values())
     if until_percolation and first and all(v.run_file.steps()["percolated"][-1] for v in variants.values()):
         first = len(schedule)  # a resumed run that had already stopped at percolation
-    rec_m = step_m = None  # None once the movable variant has stopped
-    moving = True
+    moving = True  # False once the movable variant has stopped
     for index in range(first, len(schedule)):
         curvature = schedule[index]
         if moving and index >= done["movable"]:
             stepped = _movable_step(movable, curvature, out, log)
             if stepped is None:
-                moving, rec_m, step_m = False, None, None
+                moving = False
                 log("the fixed variant goes on" + (" to its percolation" if until_percolation else ""))
             else:
                 rec_m, step_m = stepped
@@ -131,9 +130,9 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             rec_f = _fixed_step(fixed, curvature)
         if index < max(done.values()):
             continue  # a variant was already past this step: nothing new to show for both
-        reach_m = movable.pattern().reach if moving else None
+        movable_now = (rec_m, movable.pattern().reach, step_m.extras) if moving else (None, None, None)
         log(_table_row(f"[{index + 1:>3}/{len(schedule)}]", curvature, scene.gamma * curvature / length_unit / 1e3,
-                       (rec_f, rec_m), (fixed.pattern().reach, reach_m), step_m and step_m.extras,
+                       (rec_f, movable_now[0]), (fixed.pattern().reach, movable_now[1]), movable_now[2],
                        time.perf_counter() - started))
         sys.stdout.flush()
         if until_percolation and rec_f.percolated and (not moving or rec_m.percolated):
