@@ -130,10 +130,9 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             rec_f = _fixed_step(fixed, curvature)
         if index < max(done.values()):
             continue  # a variant was already past this step: nothing new to show for both
-        movable_now = (rec_m, movable.pattern().reach, step_m.extras) if moving else (None, None, None)
+        shown_m, reach_m, extras_m = (rec_m, movable.pattern().reach, step_m.extras) if moving else (None, None, None)
         log(_table_row(f"[{index + 1:>3}/{len(schedule)}]", curvature, scene.gamma * curvature / length_unit / 1e3,
-                       (rec_f, movable_now[0]), (fixed.pattern().reach, movable_now[1]), movable_now[2],
-                       time.perf_counter() - started))
+                       (rec_f, shown_m), (fixed.pattern().reach, reach_m), extras_m, time.perf_counter() - started))
         sys.stdout.flush()
         if until_percolation and rec_f.percolated and (not moving or rec_m.percolated):
             log("both variants percolated: the schedule stops here" if moving else
