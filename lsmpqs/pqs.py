@@ -325,7 +325,7 @@ class PQSSolver:
         has drifted ``GRADIENT_TOLERANCE`` further from a signed distance than
         right after the last one, or when the trapping locks change.  The
         interface is at rest when the interval test or, just before a
-        reinitialisation, the test across reinitialisations passes
+        reinitialisation, the span test passes
         (``RestTest``).
         """
         s = self.settings

@@ -7,16 +7,13 @@ Reinitialisation nudges the zero level set next to grains by a few
 hundredths of a node spacing, which is not motion of the interface, so the
 first ``SETTLE_INTERVALS`` intervals after one are not measured.  Where
 curvature spreads the level sets fast enough that reinitialisation recurs
-before the nudge has relaxed, the interval test never passes; then the
-cycle test compares the state just before one reinitialisation with the
-state just before the previous one (the same phase of the cycle), against
-the same speed tolerance; or, since reinitialisation itself nudges the
-level set by up to ``REINIT_NUDGE`` spacings, the cycle counts as at rest
-when no edge moved more than that while the interface as a whole, the
-volume it swept spread over its area, moved ``MEAN_FRACTION`` times slower
-than the speed tolerance (reinitialisation recurring every two intervals
-otherwise never lets a resting interface pass).  The mean motion, unlike
-the saturation change, does not grow with the sample.
+before the nudge has relaxed, the interval test never passes; then the span
+test, just before a reinitialisation, compares the state with the one at
+the start of a span of pseudo-time long enough that a front moving at the
+speed tolerance travels ``CONFIRM_TRAVEL`` spacings in it, more than a
+reinitialisation's nudge.  A front creeping through a throat just above its entry moves
+steadily and fails the test however often phi is reinitialised; the
+nudges of a resting interface do not add up and stay below it.
 """
 import logging
 
@@ -28,8 +25,7 @@ LOG = logging.getLogger(__name__)
 CHECK_TRAVEL = 0.75   # node spacings the interface may travel in one check interval, and between rebuilds
 GRADIENT_TOLERANCE = 0.1  # growth of mean | |grad phi| - 1 | at the interface that calls for reinitialisation
 SETTLE_INTERVALS = 2  # check intervals after a reinitialisation that are not measured
-REINIT_NUDGE = 0.02   # node spacings: interface shift that reinitialisation itself causes next to grains
-MEAN_FRACTION = 0.1   # ...accepted as rest when the mean motion is 10x below the speed tolerance
+CONFIRM_TRAVEL = 0.06  # node spacings a front at the speed tolerance travels in a span; nudges measured up to 0.04
 TIME_STEPS_PER_VOXEL2 = 300  # default cap on time steps per curvature, per voxels_per_radius^2 (SolverSettings)
 
 
@@ -65,7 +61,7 @@ class RestTest:
         self._strides, self._dx = solver.layout.strides, solver.grid.spacing
         self.threshold, self._interval, self._tolerance = threshold, interval, saturation_tolerance
         self.moved = np.inf  # largest edge motion of the last measured interval or cycle
-        self._cycle_start, self._cycle_steps, self._cycle_saturation = None, 0, np.nan
+        self._span_start, self._span_steps, self._span_saturation = None, 0, np.nan
 
     def restart(self, band, reinitialised, lower, upper):
         """A reinitialisation happened: measure from the new band, field and bounds (flat arrays)."""
@@ -80,7 +76,7 @@ class RestTest:
         reinitialisation and the gradient growth the rise of mean
         | |grad phi| - 1 | since then.
         """
-        self._cycle_steps += self._interval
+        self._span_steps += self._interval
         args = (self._band, self._strides, self._lower, self._upper, self._dx)
         measured = self._previous is not None and self._settle <= 0
         if measured:
@@ -99,28 +95,32 @@ class RestTest:
         self._previous = current.copy()
 
     def cycle_at_rest(self, current, saturation, relocked):
-        """The test across reinitialisations, just before one; then a new cycle starts at ``current``.
+        """The test across reinitialisations, just before one.
 
         Compares the state just before this reinitialisation with the state
-        just before the previous one.  A change of the trapping locks starts
-        a new cycle without a test.
+        at the start of the span, once the span is long enough that an
+        interface moving at the speed tolerance would have travelled
+        ``CONFIRM_TRAVEL`` spacings.  If it moved less than that, it is at
+        rest, provided the saturation changed by less than the tolerance per
+        check interval; otherwise a new span starts at ``current``.  A change of the
+        trapping locks starts a new span without a test.
         """
-        at_rest = False
-        if self._cycle_start is not None and not relocked:
-            at_rest = self._compare_cycle(current, abs(saturation - self._cycle_saturation))
+        if self._span_start is None or relocked:
+            self._begin_span(current, saturation)
+            return False
+        intervals = self._span_steps / self._interval
+        allowed = self.threshold * intervals
+        if allowed < CONFIRM_TRAVEL:
+            return False
+        change = abs(saturation - self._span_saturation)
+        self.moved = interface_displacement(self._span_start, current, self._band, self._strides,
+                                            self._lower, self._upper, self._dx)
+        LOG.debug("  over the %d steps of the span: moved %.3g (at rest below %.3g), dSw %.3g (below %.3g)",
+                  self._span_steps, self.moved, allowed, change, self._tolerance * intervals)
+        at_rest = self.moved < allowed and change < self._tolerance * intervals
         if not at_rest:
-            self._cycle_start, self._cycle_steps, self._cycle_saturation = current.copy(), 0, saturation
+            self._begin_span(current, saturation)
         return at_rest
 
-    def _compare_cycle(self, current, change):
-        dx = self._dx
-        threshold = self.threshold * self._cycle_steps / self._interval
-        self.moved = interface_displacement(self._cycle_start, current, self._band, self._strides,
-                                            self._lower, self._upper, dx)
-        mean_motion = np.nan
-        if self.moved < REINIT_NUDGE:  # in spacings: swept volume over area
-            solver = self._solver
-            mean_motion = change * solver.pore_volume / (max(solver.interface_area(), 1e-300) * dx)
-        LOG.debug("  over the %d steps since the last reinitialisation: moved %.3g, mean %.3g (at rest "
-                  "below %.3g), dSw %.3g", self._cycle_steps, self.moved, mean_motion, threshold, change)
-        return (self.moved < threshold and change < self._tolerance) or mean_motion < MEAN_FRACTION * threshold
+    def _begin_span(self, current, saturation):
+        self._span_start, self._span_steps, self._span_saturation = current.copy(), 0, saturation

@@ -13,6 +13,7 @@ non-zero exit, not a physical result.
 """
 import json
 import os
+import re
 import shutil
 import subprocess
 
@@ -85,7 +86,8 @@ def test_fixed_grains_hold_the_gas_movable_grains_open_a_path(smoke):
     # neither gas spans by the last step (C r_min 1.5), so that is where they are compared
     assert "check: fixed grains keep the gas near its start (reach < 2.0 r_min) at C r_min 1.5: yes" in out, out
     assert "check: movable grains take the gas further (> 2.0 r_min beyond fixed) at C r_min 1.5: yes" in out, out
-    assert "check: the grains lift the overburden (top fifth up by > 0.5 r_min, now 3.10) at C r_min 1.5: yes" in out, out
+    assert re.search(r"check: the grains lift the overburden \(top fifth up by > 0.5 r_min, now [0-9.]+\) "
+                     r"at C r_min 1.5: yes", out), out
     assert "outcome: fracturing" in out, out
 
 

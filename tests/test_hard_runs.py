@@ -233,9 +233,6 @@ def test_creeping_meniscus_enters_at_the_first_step_above_one_over_h():
     assert found == 1.005
 
 
-@pytest.mark.xfail(strict=True, reason="the steady-state test (speed_tolerance 1e-2) takes a meniscus creeping "
-                   "through a throat just above its entry for one at rest: the entry comes 2 steps (1 %) late "
-                   "where the level set, not the morphological start, has to carry the meniscus through")
 def test_creeping_meniscus_is_not_stopped_early():
     """The same throat with its axis midway between two node rows (walled_throat_2d shifted by dx/2).
 
