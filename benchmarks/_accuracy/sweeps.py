@@ -63,7 +63,8 @@ def throat2d_rows(quick):
               "speed_tolerance": [3e-2, 3e-3] if quick else [1e-1, 3e-2, 3e-3, 1e-3],
               "curvature_step": [0.01, 0.05] if quick else [0.005, 0.01, 0.05],
               "narrow_band": [False],
-              "cfl": [0.5]}
+              "cfl": [0.5],
+              "reinit_iterations": [4, 12]}
     if not quick:
         values.update({"runge_kutta": [3], "morphological_start": [False]})
     variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
@@ -90,7 +91,8 @@ def throat3d_rows(quick):
               "speed_tolerance": [3e-2] if quick else [3e-2, 3e-3],
               "curvature_step": [0.05] if quick else [0.01, 0.05],
               "narrow_band": [] if quick else [False],
-              "cfl": [0.5]}
+              "cfl": [0.5],
+              "reinit_iterations": [12] if quick else [4, 12]}
     variants = knob_variants(default, values)
 
     def run(setting):
@@ -116,7 +118,8 @@ def pack3d_rows(quick):
               "speed_tolerance": [3e-2] if quick else [3e-2, 3e-3],
               "curvature_step": [] if quick else [0.25, 1.0],
               "narrow_band": [] if quick else [False],
-              "cfl": [0.5]}
+              "cfl": [0.5],
+              "reinit_iterations": [] if quick else [4, 12]}
     variants = knob_variants(default, values)
     reference = replace(default, voxels=4 if quick else 6)
     rows, ref = sweep(f"3D pack ({packing.n_grains} spheres), C-Sw curve and forces against the finest",
