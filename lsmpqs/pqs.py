@@ -369,7 +369,7 @@ class PQSSolver:
             if not (relocked or drift > CHECK_TRAVEL or gradient_growth > GRADIENT_TOLERANCE):
                 rest.keep(current)
                 continue
-            if rest.cycle_at_rest(current, saturation, relocked):
+            if rest.span_at_rest(current, saturation, relocked):
                 converged = True
                 break
             if drainage_jumps and drift > CHECK_TRAVEL and saturation < invaded_at - s.saturation_tolerance:

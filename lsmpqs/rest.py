@@ -11,9 +11,10 @@ before the nudge has relaxed, the interval test never passes; then the span
 test, just before a reinitialisation, compares the state with the one at
 the start of a span of pseudo-time long enough that a front moving at the
 speed tolerance travels ``CONFIRM_TRAVEL`` spacings in it, more than a
-reinitialisation's nudge.  A front creeping through a throat just above its entry moves
-steadily and fails the test however often phi is reinitialised; the
-nudges of a resting interface do not add up and stay below it.
+reinitialisation's nudge.  A front creeping through a throat just above
+its entry moves steadily and fails the test however often phi is
+reinitialised; the nudges of a resting interface do not add up and stay
+below it.
 """
 import logging
 
@@ -47,20 +48,19 @@ class RestTest:
     Parameters
     ----------
     solver : PQSSolver
-        Measured through ``interface_area()``, ``pore_volume``, ``layout`` and ``grid``.
+        Measured through ``layout`` and ``grid``.
     threshold : float
         Largest edge motion (node spacings) over one check interval that counts as rest.
     interval : int
         Time steps per check interval.
     saturation_tolerance : float
-        Largest saturation change over the compared span that counts as rest.
+        Largest saturation change per check interval that counts as rest.
     """
 
     def __init__(self, solver, threshold, interval, saturation_tolerance):
-        self._solver = solver
         self._strides, self._dx = solver.layout.strides, solver.grid.spacing
         self.threshold, self._interval, self._tolerance = threshold, interval, saturation_tolerance
-        self.moved = np.inf  # largest edge motion of the last measured interval or cycle
+        self.moved = np.inf  # largest edge motion of the last measured interval or span
         self._span_start, self._span_steps, self._span_saturation = None, 0, np.nan
 
     def restart(self, band, reinitialised, lower, upper):
@@ -94,16 +94,16 @@ class RestTest:
         """No reinitialisation follows: the next interval is measured against ``current``."""
         self._previous = current.copy()
 
-    def cycle_at_rest(self, current, saturation, relocked):
-        """The test across reinitialisations, just before one.
+    def span_at_rest(self, current, saturation, relocked):
+        """The span test, just before a reinitialisation.
 
         Compares the state just before this reinitialisation with the state
         at the start of the span, once the span is long enough that an
         interface moving at the speed tolerance would have travelled
         ``CONFIRM_TRAVEL`` spacings.  If it moved less than that, it is at
         rest, provided the saturation changed by less than the tolerance per
-        check interval; otherwise a new span starts at ``current``.  A change of the
-        trapping locks starts a new span without a test.
+        check interval; otherwise a new span starts at ``current``.  A change
+        of the trapping locks starts a new span without a test.
         """
         if self._span_start is None or relocked:
             self._begin_span(current, saturation)
