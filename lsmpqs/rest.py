@@ -77,12 +77,18 @@ class RestTest:
         | |grad phi| - 1 | since then.
         """
         self._span_steps += self._interval
-        args = (self._band, self._strides, self._lower, self._upper, self._dx)
         measured = self._previous is not None and self._settle <= 0
         if measured:
-            self.moved = interface_displacement(self._previous, current, *args)
-        return measured, interface_displacement(self._reinitialised, current, *args), \
-            gradient_drift(current, self._reinitialised, *args)
+            self.moved = self._edge_motion(self._previous, current)
+        return measured, self._edge_motion(self._reinitialised, current), \
+            gradient_drift(current, self._reinitialised, *self._measured_on())
+
+    def _measured_on(self):
+        """The band, strides, bounds and spacing every measurement of this cycle is taken on."""
+        return self._band, self._strides, self._lower, self._upper, self._dx
+
+    def _edge_motion(self, before, current):
+        return interface_displacement(before, current, *self._measured_on())
 
     def interval_at_rest(self, measured, saturation_change):
         """The interval test; counts the interval as one of those that settle after a reinitialisation."""
@@ -112,12 +118,11 @@ class RestTest:
         allowed = self.threshold * intervals
         if allowed < CONFIRM_TRAVEL:
             return False
-        change = abs(saturation - self._span_saturation)
-        self.moved = interface_displacement(self._span_start, current, self._band, self._strides,
-                                            self._lower, self._upper, self._dx)
+        change, change_allowed = abs(saturation - self._span_saturation), self._tolerance * intervals
+        self.moved = self._edge_motion(self._span_start, current)
         LOG.debug("  over the %d steps of the span: moved %.3g (at rest below %.3g), dSw %.3g (below %.3g)",
-                  self._span_steps, self.moved, allowed, change, self._tolerance * intervals)
-        at_rest = self.moved < allowed and change < self._tolerance * intervals
+                  self._span_steps, self.moved, allowed, change, change_allowed)
+        at_rest = self.moved < allowed and change < change_allowed
         if not at_rest:
             self._begin_span(current, saturation)
         return at_rest
