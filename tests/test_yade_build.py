@@ -11,6 +11,7 @@ import subprocess
 import sys
 import threading
 
+import numpy as np
 import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -117,6 +118,38 @@ def test_blowup_is_detected(tmp_path):
     assert "nan" in r["nan"]
     assert "outside the walls" in r["outside"]
     assert "of the smallest radius per time step" in r["runaway"]
+
+
+@pytest.mark.yade
+@needs_yade
+def test_a_3d_packing_is_free_spheres_between_six_walls_on_its_box(tmp_path):
+    r = run_check("frictional_3d", tmp_path)
+    assert r["names"] == FRICTIONAL and r["gravity"] == [0.0, -9.81, 0.0]
+    assert r["blocked"] == [""] and r["depth"] is None and r["layer_depth_from_tags"] is None
+    assert r["box"] == r["packing_box"] and r["z_walls"] == [r["box"][0][2], r["box"][1][2]]
+    assert r["positions_shape"] == [8, 3]
+    assert r["stress_keys"] == ["sigma_h", "sigma_v", "xmax", "xmin", "ymax", "ymin", "zmax", "zmin"]
+
+
+@pytest.mark.yade
+@needs_yade
+def test_fluid_forces_reach_yade_in_newtons_in_2d_and_3d(tmp_path):
+    r = run_check("force_units", tmp_path)
+    # the same numbers multiplied by one factor: only rounding may differ
+    assert r["error_2d"] < 1e-12 and r["error_3d"] < 1e-12
+    assert r["out_of_plane_2d"] == 0.0
+
+
+@pytest.mark.yade
+@needs_yade
+def test_a_3d_sample_is_compacted_to_the_target_and_its_wall_stresses_are_yades(tmp_path):
+    r = run_check("prepare_3d", tmp_path)
+    assert r["dim"] == 3 and r["n_grains"] == 30 and r["depth"] is None and r["inside"]
+    assert r["sigma_v"] == pytest.approx(SIGMA_V, rel=SMOKE_STRESS_TOLERANCE)
+    # TriaxialStressController's own measure (force over the wall's current area) agrees with ours on every axis
+    for name in ("ymax", "xmin", "zmin"):
+        assert r["ours"][name] == pytest.approx(r["triax"][name], rel=5e-3), name
+    assert r["ours"]["sigma_h"] == pytest.approx(np.mean([r["ours"][k] for k in ("xmin", "xmax", "zmin", "zmax")]))
 
 
 def _stress_checks(r):

@@ -5,8 +5,8 @@ can run before yade loads.  The public names below import their module (and
 with it yade) on first use:
 
 build
-    build_layer, Layer, layer, layer_depth, engines, engine_names, find_engine,
-    bond_contacts, WALL_IDS, FIRST_GRAIN_ID
+    build_grains, GrainBodies, grain_bodies, layer_depth, vector3, engines,
+    engine_names, find_engine, bond_contacts, WALL_IDS, FIRST_GRAIN_ID
 prepare
     prepare_sample, Preparation, Sample, PreparationError
 sample_cache
@@ -20,8 +20,8 @@ noremote
 import importlib
 
 _PUBLIC = {
-    "build": ("build_layer", "Layer", "layer", "layer_depth", "engines", "engine_names", "find_engine",
-              "bond_contacts", "WALL_IDS", "FIRST_GRAIN_ID"),
+    "build": ("build_grains", "GrainBodies", "grain_bodies", "layer_depth", "vector3", "engines", "engine_names",
+              "find_engine", "bond_contacts", "WALL_IDS", "FIRST_GRAIN_ID"),
     "prepare": ("prepare_sample", "Preparation", "Sample", "PreparationError"),
     "sample_cache": ("cache_key",),
     "dem_state": ("positions", "box", "current_packing", "wall_stresses", "unbalanced_force", "max_speed",

@@ -1,17 +1,20 @@
-"""A 2D lsmpqs Packing and a Scene -> YADE's O.materials, O.bodies, O.engines.
+"""An lsmpqs Packing and a Scene -> YADE's O.materials, O.bodies, O.engines, in 2D or 3D.
 
-The 2D packing (disks in x-y) becomes a layer of spheres with out-of-plane
-motion blocked (``blockedDOFs = 'zXY'``), in a box of six ``aabbWalls``
-(ids 0..5: xmin, xmax, ymin, ymax, zmin, zmax, TriaxialStressController's
-default ids), grains from id 6 on, in packing order.  The z walls stand at
-z = +-1.05 r_max and touch no grain; the distance between them,
+Grains go in a box of six ``aabbWalls`` on the packing's box (ids 0..5:
+xmin, xmax, ymin, ymax, zmin, zmax, TriaxialStressController's default
+ids), grains from id 6 on, in packing order.
 
-    depth = 2 * 1.05 * r_max,
+- 3D: spheres, free in all six degrees of freedom; forces in newtons.
+- 2D: the packing's disks (x-y) become a layer of spheres with out-of-plane
+  motion blocked (``blockedDOFs = 'zXY'``).  The z walls stand at
+  z = +-1.05 r_max and touch no grain; the distance between them,
 
-is *the* out-of-plane thickness of the layer: a wall stress is a wall force
-over (wall length * depth), and a 2D force per unit depth f (N/m) acts on a
-sphere as f * depth (N).  :func:`layer_depth` computes it, :func:`layer`
-reads it back from a built or loaded simulation.
+      depth = 2 * 1.05 * r_max,
+
+  is *the* out-of-plane thickness of the layer: a wall stress is a wall
+  force over (wall length * depth), and a 2D force per unit depth f (N/m)
+  acts on a sphere as f * depth (N).  :func:`layer_depth` computes it,
+  :func:`grain_bodies` reads it back from a built or loaded simulation.
 
 Only what the scene's effects call for is built (docs/physics.md, "Effects"):
 
@@ -67,32 +70,42 @@ from lsmpqs.scene import Scene, SceneError  # noqa: E402
 DEPTH_FACTOR = 1.05
 WALL_IDS = {"xmin": 0, "xmax": 1, "ymin": 2, "ymax": 3, "zmin": 4, "zmax": 5}
 FIRST_GRAIN_ID = 6
-TAG = "lsmpqs_layer"  # O.tags key: JSON of the scene, depth and grain ids (saved by O.save)
+TAG = "lsmpqs_grains"  # O.tags key: JSON of the scene, depth and grain ids (saved by O.save)
 
 
 @dataclass(frozen=True)
-class Layer:
-    """What was built: the scene, the out-of-plane depth (m), the grain body ids."""
+class GrainBodies:
+    """What was built: the scene, the 2D layer's out-of-plane depth (m; None in 3D), the grain body ids."""
 
     scene: Scene
-    depth: float
+    depth: object
     grain_ids: tuple
+
+    @property
+    def dim(self):
+        return self.scene.dimension
+
+
+def vector3(vector):
+    """A 2D or 3D vector as YADE's three components (a 2D one lies in the x-y plane)."""
+    return tuple(float(v) for v in vector) + (0.0,) * (3 - len(vector))
 
 
 def layer_depth(radii):
-    """Out-of-plane thickness of the sphere layer: 2 * 1.05 * max radius (same unit as radii)."""
+    """Out-of-plane thickness of a 2D layer of spheres: 2 * 1.05 * max radius (same unit as radii)."""
     return 2.0 * DEPTH_FACTOR * float(np.max(radii))
 
 
-def build_layer(packing, scene, damping=0.2, dt_fraction=0.5):
+def build_grains(packing, scene, damping=0.2, dt_fraction=0.5):
     """Replace the current simulation by ``packing`` under ``scene``.
 
     Parameters
     ----------
     packing : lsmpqs.Packing
-        2D: disks in the x-y plane, in metres; the walls stand on ``packing.box``.
+        Disks in the x-y plane (2D) or spheres (3D), in metres; the walls
+        stand on ``packing.box`` (in 2D, and at +-depth/2 along z).
     scene : lsmpqs.scene.Scene
-        ``dimension`` 2.  Mobility 'dem' needs young and density (Scene checks).
+        Of the packing's dimension.  Mobility 'dem' needs young and density (Scene checks).
     damping : float
         NewtonIntegrator's numerical (Cundall) damping.
     dt_fraction : float
@@ -100,45 +113,51 @@ def build_layer(packing, scene, damping=0.2, dt_fraction=0.5):
 
     Returns
     -------
-    Layer
+    GrainBodies
     """
-    if scene.dimension != 2 or packing.dim != 2:
-        raise SceneError(f"yade_bridge builds 2D packings (a layer of spheres); got a {packing.dim}D packing "
-                         f"and a scene of dimension {scene.dimension}")
+    if scene.dimension != packing.dim:
+        raise SceneError(f"a {packing.dim}D packing needs a scene of dimension {packing.dim}, got "
+                         f"{scene.dimension}")
     inside = np.all((packing.centres >= packing.box[0]) & (packing.centres <= packing.box[1]), axis=1)
     if not inside.all():
         i = int(np.argmin(inside))
         raise SceneError(f"grain {i} has its centre {packing.centres[i].tolist()} outside the box "
                          f"{packing.box.tolist()}: the walls stand on the box faces")
     O.reset()
-    depth = layer_depth(packing.radii)
     wall_material, grain_materials = _materials(packing, scene)
-    (x0, y0), (x1, y1) = packing.box
-    walls = utils.aabbWalls([(x0, y0, -depth / 2), (x1, y1, depth / 2)], thickness=0, material=wall_material)
-    wall_ids = O.bodies.append(walls)
+    if packing.dim == 2:
+        depth = layer_depth(packing.radii)
+        (x0, y0), (x1, y1) = packing.box
+        corners = [(x0, y0, -depth / 2), (x1, y1, depth / 2)]
+        centres = [(x, y, 0.0) for x, y in packing.centres.tolist()]
+    else:
+        depth = None
+        corners = [tuple(corner) for corner in packing.box.tolist()]
+        centres = [tuple(c) for c in packing.centres.tolist()]
+    wall_ids = O.bodies.append(utils.aabbWalls(corners, thickness=0, material=wall_material))
     assert list(wall_ids) == list(range(FIRST_GRAIN_ID)), wall_ids
     grains = []
-    for (x, y), r, material in zip(packing.centres.tolist(), packing.radii.tolist(), grain_materials):
-        b = utils.sphere((x, y, 0.0), r, material=material)
-        b.state.blockedDOFs = "zXY"
+    for centre, r, material in zip(centres, packing.radii.tolist(), grain_materials):
+        b = utils.sphere(centre, r, material=material)
+        if packing.dim == 2:
+            b.state.blockedDOFs = "zXY"
         grains.append(b)
     grain_ids = tuple(O.bodies.append(grains))
     O.engines = engines(scene, damping)
     if scene.mobility == "dem":
         O.dt = dt_fraction * utils.PWaveTimeStep()
-    built = Layer(scene, depth, grain_ids)
     O.tags[TAG] = json.dumps({"scene": scene.to_attrs(), "depth": depth,
                               "grain_ids": [grain_ids[0], grain_ids[-1] + 1]})
-    return built
+    return GrainBodies(scene, depth, grain_ids)
 
 
-def layer():
-    """The Layer of the current simulation (after :func:`build_layer`, or after O.load of a built one)."""
+def grain_bodies():
+    """The GrainBodies of the current simulation (after :func:`build_grains`, or after O.load of a built one)."""
     if TAG not in O.tags.keys():
-        raise RuntimeError("this simulation was not built by yade_bridge.build_layer (no lsmpqs_layer tag)")
+        raise RuntimeError(f"this simulation was not built by yade_bridge.build_grains (no {TAG} tag)")
     info = json.loads(O.tags[TAG])
     first, end = info["grain_ids"]
-    return Layer(Scene.from_attrs(info["scene"]), float(info["depth"]), tuple(range(first, end)))
+    return GrainBodies(Scene.from_attrs(info["scene"]), info["depth"], tuple(range(first, end)))
 
 
 def _materials(packing, scene):
@@ -174,7 +193,7 @@ def engines(scene, damping=0.2):
         geometry = [W.Ig2_Sphere_Sphere_ScGeom(), W.Ig2_Box_Sphere_ScGeom()]
         physics = [W.Ip2_FrictMat_FrictMat_FrictPhys()]
         laws = [W.Law2_ScGeom_FrictPhys_CundallStrack()]
-    gravity = (*scene.gravity_vector, 0.0) if scene.gravity else (0.0, 0.0, 0.0)
+    gravity = vector3(scene.gravity_vector) if scene.gravity else (0.0, 0.0, 0.0)
     return [
         W.ForceResetter(),
         W.InsertionSortCollider([W.Bo1_Sphere_Aabb(), W.Bo1_Box_Aabb()], label="collider"),

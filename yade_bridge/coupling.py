@@ -3,10 +3,10 @@
 ``DemGrains`` is a mover of ``lsmpqs.step.curvature_step``: with the
 interface at rest at curvature C, the step repeats
 
-1. per-grain fluid forces from the interface (``lsmpqs.forces``), per unit
-   depth, times the layer depth -> newtons, applied with
-   ``O.forces.setPermF`` (out-of-plane components zero: unbalancedForce
-   counts them although blockedDOFs ignore them);
+1. per-grain fluid forces from the interface (``lsmpqs.forces``) in
+   newtons (in 2D per unit depth, times the layer depth), applied with
+   ``O.forces.setPermF`` (in 2D the out-of-plane components zero:
+   unbalancedForce counts them although blockedDOFs ignore them);
 2. the DEM, in chunks, until the unbalanced force is below
    ``unbalanced_tolerance`` and the wall stresses hold (changed by less than
    ``stress_tolerance`` over the last chunk); or until some grain has moved
@@ -27,9 +27,11 @@ reach, and the grains then move by the rounds' displacement limits rather
 than by the pressure increment.
 
 Units: lsmpqs works in ``length_unit`` metres (the cases use r_min), YADE in
-metres.  A 2D force per unit depth is scale-free in this convention
-(gamma times a function of the geometry), so forces per depth in N/m come
-straight from lsmpqs with Pc = gamma C, C in 1/length_unit.
+metres, with Pc = gamma C, C in 1/length_unit.  A 2D force per unit depth
+is scale-free in this convention (gamma times a function of the geometry),
+so forces per depth in N/m come straight from lsmpqs; a 3D force is gamma
+times a length, so lsmpqs's is in newtons per metre of ``length_unit`` and
+is multiplied by ``length_unit``.
 """
 from dataclasses import dataclass
 
@@ -37,7 +39,7 @@ import numpy as np
 
 from lsmpqs.forces import grain_forces
 
-from .build import O, layer, utils
+from .build import O, grain_bodies, utils, vector3
 from .dem_state import check_blowup, positions, wall_stresses
 
 
@@ -103,8 +105,8 @@ class DemGrains:
         self.scene = scene
         self.length_unit = float(length_unit)
         self.settings = settings
-        self.layer = layer()
-        self.r_min = min(O.bodies[i].shape.radius for i in self.layer.grain_ids) / self.length_unit
+        self.bodies = grain_bodies()
+        self.r_min = min(O.bodies[i].shape.radius for i in self.bodies.grain_ids) / self.length_unit
         self.log = None  # a print-like callable told of every DEM round as it ends (progress)
         # of the step in progress (propose, report); settled: its last round ended on the DEM's equilibrium
         self._dem_steps, self._capped, self._rounds, self._settled = 0, False, 0, False
@@ -129,7 +131,7 @@ class DemGrains:
         steps, ended = self._run_round()
         self._dem_steps += steps
         self._capped |= ended == "cap"
-        centres = positions(self.layer.grain_ids) / self.length_unit
+        centres = positions(self.bodies.grain_ids, self.bodies.dim) / self.length_unit
         moved = np.linalg.norm(centres - packing.centres, axis=1) / self.r_min
         if self.log is not None:
             self.log(f"  ... DEM round {self._rounds}/{self.settings.max_rounds}: {steps} DEM steps"
@@ -139,7 +141,7 @@ class DemGrains:
 
     def report(self, start, centres):
         """Grains displaced more than ``move_tolerance`` over the step, the DEM's steps and the wall stresses."""
-        stresses = wall_stresses(self.layer.depth)
+        stresses = wall_stresses(self.bodies)
         displacement = np.linalg.norm(centres - start, axis=1) / self.r_min
         extras = {"dem_steps": int(self._dem_steps), "dem_capped": bool(self._capped), "rounds": int(self._rounds),
                   "settled": bool(self._settled),
@@ -147,37 +149,37 @@ class DemGrains:
                   "sigma_v": float(stresses["sigma_v"]), "sigma_h": float(stresses["sigma_h"])}
         return int((displacement > self.settings.move_tolerance).sum()), extras
 
-    def apply(self, forces_per_depth):
-        """Permanent forces in newtons on every grain (2D force per depth times the layer depth).
+    def apply(self, forces):
+        """Permanent forces in newtons on every grain, from lsmpqs's (module docstring: units).
 
         O.save does not keep permanent forces: call this again after O.load.
         """
-        depth = self.layer.depth
-        for body, (fx, fy) in zip(self.layer.grain_ids, forces_per_depth.tolist()):
-            O.forces.setPermF(body, (fx * depth, fy * depth, 0.0))
+        to_newtons = self.bodies.depth if self.bodies.dim == 2 else self.length_unit
+        for body, force in zip(self.bodies.grain_ids, forces.tolist()):
+            O.forces.setPermF(body, vector3([f * to_newtons for f in force]))
 
     def _run_round(self):
         """DEM steps until equilibrium, the round's displacement or the cap; (steps, which of the three ended it)."""
         cfg = self.settings
-        ids = self.layer.grain_ids
-        start = positions(ids)
+        ids = self.bodies.grain_ids
+        start = positions(ids, self.bodies.dim)
         limit = cfg.round_displacement * self.r_min * self.length_unit
         stresses = self._stresses()
         taken = 0
         while taken < cfg.max_dem_steps:
             O.run(cfg.chunk, True)
             taken += cfg.chunk
-            check_blowup(self.layer)
+            check_blowup(self.bodies)
             previous, stresses = stresses, self._stresses()
             steady = np.all(np.abs(stresses - previous) <= cfg.stress_tolerance * np.abs(previous).max())
             if utils.unbalancedForce() < cfg.unbalanced_tolerance and steady:  # NaN (no contacts) fails
                 return taken, "equilibrium"
-            if np.linalg.norm(positions(ids) - start, axis=1).max() > limit:
+            if np.linalg.norm(positions(ids, self.bodies.dim) - start, axis=1).max() > limit:
                 return taken, "displacement"
         return taken, "cap"
 
     def _stresses(self):
-        s = wall_stresses(self.layer.depth)
+        s = wall_stresses(self.bodies)
         return np.array([s["sigma_v"], s["sigma_h"]])
 
     def to_json(self):

@@ -1,17 +1,18 @@
 """The DEM simulation as it stands in O: grain centres, the box, wall stresses, equilibrium and blow-up checks.
 
-Read-only views of a layer built by :mod:`yade_bridge.build` (or loaded
-after it was), for the preparation (:mod:`yade_bridge.prepare`) and the
-coupled step (:mod:`yade_bridge.coupling`).  Nothing here steps the DEM.
+Read-only views of grains built by :mod:`yade_bridge.build` (or loaded
+after they were), in 2D or 3D, for the preparation
+(:mod:`yade_bridge.prepare`) and the coupled step
+(:mod:`yade_bridge.coupling`).  Nothing here steps the DEM.
 
-Stresses are compression-positive, in Pa: wall force / (wall length * depth),
-depth the layer thickness of :mod:`yade_bridge.build`.
+Stresses are compression-positive, in Pa: wall force over the wall's area,
+in 2D wall length * depth, depth the layer thickness of :mod:`yade_bridge.build`.
 """
 import math
 
 import numpy as np
 
-from .build import O, WALL_IDS, layer, utils
+from .build import O, WALL_IDS, grain_bodies, utils
 from lsmpqs.packing import Packing
 
 
@@ -19,42 +20,52 @@ class DEMBlowUp(RuntimeError):
     """The DEM state is not physical: NaN positions, grains out of the box, runaway speeds."""
 
 
-def positions(grain_ids=None):
-    """Grain centres as an (N, 2) array (m), in packing order."""
-    ids = layer().grain_ids if grain_ids is None else grain_ids
-    return np.array([O.bodies[i].state.pos for i in ids])[:, :2]
+_AXES = "xyz"
 
 
-def box():
-    """The box on the wall faces, ((x0, y0), (x1, y1)) (m)."""
-    x0 = O.bodies[WALL_IDS["xmin"]].state.pos[0]
-    x1 = O.bodies[WALL_IDS["xmax"]].state.pos[0]
-    y0 = O.bodies[WALL_IDS["ymin"]].state.pos[1]
-    y1 = O.bodies[WALL_IDS["ymax"]].state.pos[1]
-    return np.array([[x0, y0], [x1, y1]])
+def positions(grain_ids=None, dim=None):
+    """Grain centres as an (N, dim) array (m), in packing order (default: the built grains and their dimension)."""
+    if grain_ids is None or dim is None:
+        built = grain_bodies()
+        grain_ids = built.grain_ids if grain_ids is None else grain_ids
+        dim = built.dim if dim is None else dim
+    return np.array([O.bodies[i].state.pos for i in grain_ids])[:, :dim]
+
+
+def box(dim=None):
+    """The box on the wall faces, (lower corner, upper corner) (m), of ``dim`` axes (default: the built grains')."""
+    dim = grain_bodies().dim if dim is None else dim
+    return np.array([[O.bodies[WALL_IDS[f"{axis}{end}"]].state.pos[k] for k, axis in enumerate(_AXES[:dim])]
+                     for end in ("min", "max")])
 
 
 def current_packing():
     """The grains as an lsmpqs Packing: centres, radii, box on the walls."""
-    ids = layer().grain_ids
-    return Packing(positions(ids), [O.bodies[i].shape.radius for i in ids], box())
+    built = grain_bodies()
+    ids = built.grain_ids
+    return Packing(positions(ids, built.dim), [O.bodies[i].shape.radius for i in ids], box(built.dim))
 
 
-def wall_stresses(depth=None):
+def wall_stresses(built=None):
     """Compression-positive wall stresses (Pa) from the forces of the last step.
 
-    Keys 'xmin', 'xmax', 'ymin', 'ymax', and 'sigma_v' (mean of ymin, ymax),
-    'sigma_h' (mean of xmin, xmax).  Stress = normal force / (length * depth).
-    Meaningless right after O.load (forces are not saved): step first.
+    Keys 'xmin', 'xmax', 'ymin', 'ymax' (and 'zmin', 'zmax' in 3D), and
+    'sigma_v' (mean of ymin, ymax: y is up), 'sigma_h' (mean of the
+    lateral walls').  Stress = normal force / wall area, in 2D wall length
+    * layer depth.  Meaningless right after O.load (forces are not saved):
+    step first.
     """
-    depth = layer().depth if depth is None else depth
-    (x0, y0), (x1, y1) = box()
+    built = built or grain_bodies()
+    lower, upper = box(built.dim)
+    extent = list(upper - lower) + ([built.depth] if built.dim == 2 else [])
     out = {}
-    for name, axis, length in (("xmin", 0, y1 - y0), ("xmax", 0, y1 - y0), ("ymin", 1, x1 - x0),
-                               ("ymax", 1, x1 - x0)):
-        out[name] = abs(O.forces.f(WALL_IDS[name])[axis]) / (length * depth)
+    for k, axis in enumerate(_AXES[:built.dim]):
+        area = np.prod(extent[:k] + extent[k + 1:])
+        for end in ("min", "max"):
+            out[f"{axis}{end}"] = abs(O.forces.f(WALL_IDS[f"{axis}{end}"])[k]) / area
+    lateral = [out[f"{axis}{end}"] for axis in _AXES[:built.dim] if axis != "y" for end in ("min", "max")]
     out["sigma_v"] = (out["ymin"] + out["ymax"]) / 2
-    out["sigma_h"] = (out["xmin"] + out["xmax"]) / 2
+    out["sigma_h"] = float(np.mean(lateral))
     return out
 
 
@@ -75,7 +86,7 @@ def check_blowup(built=None, max_step_fraction=0.1):
     Runaway: a grain moving more than ``max_step_fraction`` of the smallest
     radius in one time step.  Returns None when the state is sound.
     """
-    built = built or layer()
+    built = built or grain_bodies()
     ids = built.grain_ids
     pos = np.array([O.bodies[i].state.pos for i in ids])
     vel = np.array([O.bodies[i].state.vel for i in ids])
@@ -84,11 +95,12 @@ def check_blowup(built=None, max_step_fraction=0.1):
         k = int(np.argmax(bad))
         raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) has position "
                         f"{pos[k].tolist()}, velocity {vel[k].tolist()}")
-    lo, hi = box()
-    outside = ((pos[:, :2] < lo) | (pos[:, :2] > hi)).any(axis=1)
+    lo, hi = box(built.dim)
+    inplane = pos[:, :built.dim]
+    outside = ((inplane < lo) | (inplane > hi)).any(axis=1)
     if outside.any():
         k = int(np.argmax(outside))
-        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) at {pos[k, :2].tolist()} "
+        raise DEMBlowUp(f"DEM blow-up at iteration {O.iter}: grain {k} (body {ids[k]}) at {inplane[k].tolist()} "
                         f"is outside the walls {lo.tolist()} to {hi.tolist()}")
     r_min = min(O.bodies[i].shape.radius for i in ids)
     speed = np.linalg.norm(vel, axis=1)

@@ -45,6 +45,8 @@ DISPLACED = 0.5      # r_min: a grain, or the sample's top, moved this far has b
 TOP_FRACTION = 0.2   # the uplift is that of the grains that started in this top fraction of the sample
 UP_AXIS = 1          # the cases' vertical axis (their outlet is y+)
 ENVELOPE_RADIUS = 2.0  # r_min: the gas's envelope is closed by a disk as large as the largest grains
+# per dimension, what the gas fills (r_min^d) and what that over a length is: mean width, or mean cross-section
+SIZE = {2: ("area", "width"), 3: ("volume", "section")}
 
 
 def report(results, length_unit, r_min, log=print):
@@ -72,7 +74,9 @@ def report(results, length_unit, r_min, log=print):
     over height; the envelope closed by a disk of ``ENVELOPE_RADIUS``),
     trapped area, grain displacements (largest and median) and uplift (the mean
     vertical displacement of the grains that started in the top
-    ``TOP_FRACTION`` of the sample), all in r_min and r_min^2; the
+    ``TOP_FRACTION`` of the sample), all in r_min and r_min^2 (in 3D
+    volumes in r_min^3 and mean cross-sections in r_min^2 instead of areas
+    and widths, named by ``SIZE``: 'gas_volume', 'section', ...); the
     curvature (1/r_min) and Pc (Pa) of the first step at which a grain had
     moved more than ``DISPLACED`` and of the first percolating step (None
     when none did); Sw, steps, the steps that ended with grains still
@@ -93,9 +97,10 @@ def report(results, length_unit, r_min, log=print):
             raise RuntimeError(f"{results[name].path} has no completed step")
         summary[name] = m = measures(results[name], length_unit, r_min, max(common, 1) - 1)
         m["effects"] = effects
+        size, dim = SIZE[results[name].grid.dim][0], results[name].grid.dim
         log(f"{name:>7}: after {max(common, 1)} steps the gas reaches {m['reach']:.1f} r_min from "
-            f"where it was put, area {m['gas_area']:.1f} r_min^2, {m['branches']} skeleton tips, "
-            f"trapped gas {m['trapped_area']:.2f} r_min^2; largest grain displacement "
+            f"where it was put, {size} {m['gas_' + size]:.1f} r_min^{dim}, {m['branches']} skeleton tips, "
+            f"trapped gas {m['trapped_' + size]:.2f} r_min^{dim}; largest grain displacement "
             f"{m['max_displacement']:.2f} r_min; percolated: {m['percolated']}"
             + ("" if m["c_percolation"] is None else f" (first at C r_min {m['c_percolation']:g})"))
         t = m["time"]
@@ -149,15 +154,17 @@ def measures(result, length_unit, r_min, step=-1):
     percolated = np.flatnonzero(steps["percolated"])
     pattern, hull = _pattern(result, step, ENVELOPE_RADIUS * r_min / length_unit)
     length = pattern.length * scale
-    hull_area = float(hull.sum()) * (result.grid.spacing * scale) ** hull.ndim
+    size, across = SIZE[hull.ndim]
+    gas, hull_size = pattern.volume * scale ** hull.ndim, float(hull.sum()) * (result.grid.spacing * scale) ** hull.ndim
     rows = np.moveaxis(hull, UP_AXIS, 0).reshape(hull.shape[UP_AXIS], -1).any(axis=1)
     hull_height = float(rows.sum()) * result.grid.spacing * scale
     return {"curvature": float(curvature[step]), "pc": float(pc[step]),
-            "reach": pattern.reach * scale, "branches": pattern.branches, "gas_area": pattern.volume * scale ** 2,
-            "skeleton_length": length, "width": pattern.volume * scale ** 2 / length if length else 0.0,
-            "envelope_area": hull_area, "envelope_height": hull_height,
-            "envelope_width": hull_area / hull_height if hull_height else 0.0,
-            "trapped_area": pattern.trapped_volume * scale ** 2, "percolated": bool(steps["percolated"][step]),
+            "reach": pattern.reach * scale, "branches": pattern.branches, f"gas_{size}": gas,
+            "skeleton_length": length, across: gas / length if length else 0.0,
+            f"envelope_{size}": hull_size, "envelope_height": hull_height,
+            f"envelope_{across}": hull_size / hull_height if hull_height else 0.0,
+            f"trapped_{size}": pattern.trapped_volume * scale ** hull.ndim,
+            "percolated": bool(steps["percolated"][step]),
             "max_displacement": float(displacement[step].max()),
             "median_displacement": float(np.median(displacement[step])),
             "uplift": float((centres[top, UP_AXIS] - start[top, UP_AXIS]).mean() * scale),

@@ -1,12 +1,14 @@
 """Sample preparation: a loose cloud of grains, settled by gravity, compacted to a target stress.
 
 The protocol of the report's dynamic model (docs/physics.md, "Dynamic coupled
-model"), for a 2D sample built by :mod:`yade_bridge.build`:
+model"), for a 2D or 3D sample (the scene's dimension) built by
+:mod:`yade_bridge.build`, y up:
 
-1. cloud: ``n_grains`` disks, radii uniform in [r_min, 2 r_min]
-   (``SpherePack.makeCloud``, rMean 1.5 r_min, rRelFuzz 1/3, z = 0) in a
-   box of fixed walls, wide enough that the compacted sample is about
-   ``aspect`` times as high as wide;
+1. cloud: ``n_grains`` disks (2D: ``SpherePack.makeCloud`` with z = 0) or
+   spheres (3D), radii uniform in [r_min, 2 r_min] (rMean 1.5 r_min,
+   rRelFuzz 1/3), in a box of fixed walls, wide enough that the compacted
+   sample is about ``aspect`` times as high as wide (in 3D the box is as
+   deep as it is wide);
 2. settle under gravity along -y.  Real gravity is negligible at this scale
    (rho g H is about 1 Pa) and takes millions of steps, so gravity is scaled
    by ``gravity_scale`` for this stage only (logged); settled means the
@@ -45,15 +47,16 @@ import time
 import numpy as np
 
 from . import build as _build
-from .build import O, W, WALL_IDS, layer, utils
+from .build import O, W, WALL_IDS, grain_bodies, utils, vector3
 from .dem_state import DEMBlowUp, check_blowup, current_packing, max_speed, unbalanced_force, wall_stresses
 from .sample_cache import cache_path, partial_path, read_sample, tag_sample
 from lsmpqs.packing import Packing
 from lsmpqs.scene import SceneError
 
 STANDARD_GRAVITY = 9.81
-DT_FRACTION = 0.5  # O.dt = DT_FRACTION * PWaveTimeStep(), as build_layer sets it
-DENSE_FRACTION = 0.82  # area fraction of a compacted 2D disk packing, for sizing the box
+DT_FRACTION = 0.5  # O.dt = DT_FRACTION * PWaveTimeStep(), as build_grains sets it
+DENSE_FRACTION = {2: 0.82, 3: 0.60}  # area / volume fraction of a compacted packing, for sizing the box
+CLOUD_FRACTION = {2: 0.4, 3: 0.3}  # default fraction of the loose cloud (makeCloud fails above ~0.5 / ~0.35)
 MAX_STRESS_STRAIN = 0.01  # sigma_v / young above this: contacts overlap too much for a sound DEM sample
 SETTLE_STEPS_PER_RADIUS = 1e5  # settled: the fastest grain would take this many steps to move its radius
 _RECORDED = ("sigma_v", "sigma_h", "lateral_ratio", "bonds", "steps", "seconds")  # Sample fields kept in the file
@@ -78,8 +81,10 @@ class Preparation:
         Target vertical effective stress, Pa (compression positive).
     aspect : float
         Height / width of the compacted sample, roughly.
-    cloud_fraction : float
-        Area fraction of the loose cloud (makeCloud fails above about 0.5).
+    cloud_fraction : float or None
+        Area (2D) or volume (3D) fraction of the loose cloud; None:
+        ``CLOUD_FRACTION`` of the scene's dimension (makeCloud fails above
+        about 0.5 in 2D, 0.35 in 3D).
     gravity_scale : float
         Gravity while settling, in units of 9.81 m/s^2.
     damping : float
@@ -100,7 +105,7 @@ class Preparation:
     seed: int = 1
     sigma_v: float = 1e4
     aspect: float = 1.0
-    cloud_fraction: float = 0.4
+    cloud_fraction: float = None
     gravity_scale: float = 1000.0
     damping: float = 0.2
     settle_tolerance: float = 0.05
@@ -118,7 +123,7 @@ class Preparation:
                      "stress_tolerance"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
-        if not 0 < self.cloud_fraction < 0.6:
+        if self.cloud_fraction is not None and not 0 < self.cloud_fraction < 0.6:
             raise ValueError(f"cloud_fraction must lie in (0, 0.6), got {self.cloud_fraction}")
 
 
@@ -129,7 +134,7 @@ class Sample:
     ``packing`` is the 2D packing (m) with the box on the walls; ``sigma_v``,
     ``sigma_h`` (Pa) and ``lateral_ratio`` (K0 = sigma_h / sigma_v) are
     measured at the end of preparation; ``bonds`` the number of cohesive
-    bonds; ``depth`` the layer thickness (m); ``path`` the cache file;
+    bonds; ``depth`` the 2D layer's thickness (m; None in 3D); ``path`` the cache file;
     ``steps`` and ``seconds`` per stage of the preparation that made it
     (``from_cache`` says whether this call only loaded it).
     """
@@ -138,7 +143,7 @@ class Sample:
     sigma_v: float
     sigma_h: float
     lateral_ratio: float
-    depth: float
+    depth: object
     bonds: int
     path: str
     from_cache: bool
@@ -215,15 +220,15 @@ def _load(path, scene, preparation, log):
     O.dt = DT_FRACTION * utils.PWaveTimeStep()
     if found != _build.engine_names():
         log(f"prepare: the engines stored in {path} ({', '.join(found)}) are not used: rebuilt from the scene")
-    return Sample(current_packing(), made["sigma_v"], made["sigma_h"], made["lateral_ratio"], layer().depth,
+    return Sample(current_packing(), made["sigma_v"], made["sigma_h"], made["lateral_ratio"], grain_bodies().depth,
                   made["bonds"], path, True, made["steps"], made["seconds"])
 
 
 def _servo(p):
-    """The oedometric servo: lateral walls fixed, the top wall holding sigma_v."""
+    """The oedometric servo: lateral walls fixed (zero strain rate along x and z), the top wall holding sigma_v."""
     return W.TriaxialStressController(internalCompaction=False, thickness=0, stressMask=2, goal1=0,
                                       goal2=-p.sigma_v, goal3=0, max_vel=0.05, wall_bottom_activated=False,
-                                      wall_left_activated=False, label="triax")
+                                      wall_left_activated=False, wall_back_activated=False, label="triax")
 
 
 def _engines(scene, p):
@@ -237,8 +242,8 @@ def _make(scene, p, log):
     advice = _blowup_advice(scene, p)
     steps, seconds = {}, {}
     started = time.perf_counter()  # the settling time includes making the cloud
-    built, width = _cloud(scene, p, log)
-    steps["settle"], seconds["settle"] = _settle(built, width, p, advice, log, started)
+    built, footprint = _cloud(scene, p, log)
+    steps["settle"], seconds["settle"] = _settle(built, footprint, p, advice, log, started)
     steps["compact"], seconds["compact"] = _compact(scene, built, p, advice, log)
     bonds = 0
     if scene.cohesion:
@@ -249,28 +254,36 @@ def _make(scene, p, log):
 
 
 def _cloud(scene, p, log):
-    """Stage 1: a loose cloud of grains, r_max clear of the walls, built as a layer; (Layer, box width)."""
+    """Stage 1: a loose cloud of grains, r_max clear of the walls; (GrainBodies, the base's area or 2D width times depth)."""
     from yade import pack
+    dim = scene.dimension
     r_max = 2 * p.r_min
-    mean_area = math.pi * 7.0 / 3.0 * p.r_min ** 2  # pi E[r^2], r uniform in [r_min, 2 r_min]
-    width = math.sqrt(p.n_grains * mean_area / (DENSE_FRACTION * p.aspect))
-    height = p.n_grains * mean_area / (p.cloud_fraction * width)
+    # the mean disk area pi E[r^2] or sphere volume 4/3 pi E[r^3], r uniform in [r_min, 2 r_min]
+    mean_size = math.pi * 7.0 / 3.0 * p.r_min ** 2 if dim == 2 else 5.0 * math.pi * p.r_min ** 3
+    width = (p.n_grains * mean_size / (DENSE_FRACTION[dim] * p.aspect)) ** (1.0 / dim)
+    fraction = p.cloud_fraction or CLOUD_FRACTION[dim]
+    height = p.n_grains * mean_size / (fraction * width ** (dim - 1))
+    upper = (width, height, 0.0 if dim == 2 else width)
+    # makeCloud keeps every sphere wholly between the corners; the 2D cloud (the report's samples) keeps
+    # its centres a further r_max off the walls
+    inset = (r_max, r_max, 0.0) if dim == 2 else (0.0, 0.0, 0.0)
     cloud = pack.SpherePack()
-    placed = cloud.makeCloud((r_max, r_max, 0), (width - r_max, height - r_max, 0), rMean=1.5 * p.r_min,
+    placed = cloud.makeCloud(inset, tuple(u - i for u, i in zip(upper, inset)), rMean=1.5 * p.r_min,
                              rRelFuzz=1.0 / 3.0, num=p.n_grains, seed=p.seed)
     if placed != p.n_grains:
         raise PreparationError(f"makeCloud placed {placed} of {p.n_grains} grains: lower cloud_fraction "
-                               f"({p.cloud_fraction})")
-    centres = np.array([c for c, r in cloud])[:, :2]
+                               f"({fraction})")
+    centres = np.array([c for c, r in cloud])[:, :dim]
     radii = np.array([r for c, r in cloud])
-    built = _build.build_layer(Packing(centres, radii, ((0, 0), (width, height))), scene, damping=p.damping,
-                               dt_fraction=DT_FRACTION)
-    log(f"prepare: {p.n_grains} grains, r in [{radii.min():.3g}, {radii.max():.3g}] m, box {width:.3g} x "
-        f"{height:.3g} m, depth {built.depth:.3g} m, dt {O.dt:.3g} s")
-    return built, width
+    built = _build.build_grains(Packing(centres, radii, ((0.0,) * dim, upper[:dim])), scene, damping=p.damping,
+                                dt_fraction=DT_FRACTION)
+    extent = " x ".join(f"{u:.3g}" for u in upper[:dim]) + (f" m, depth {built.depth:.3g}" if dim == 2 else "")
+    log(f"prepare: {p.n_grains} {'disks' if dim == 2 else 'spheres'}, r in [{radii.min():.3g}, {radii.max():.3g}] m, "
+        f"box {extent} m, dt {O.dt:.3g} s")
+    return built, width * (built.depth if dim == 2 else width)
 
 
-def _settle(built, width, p, advice, log, started):
+def _settle(built, footprint, p, advice, log, started):
     """Stage 2: settle under gravity x gravity_scale; (steps, seconds since ``started``)."""
     settle_gravity = p.gravity_scale * STANDARD_GRAVITY
     _build.find_engine(W.NewtonIntegrator).gravity = (0, -settle_gravity, 0)
@@ -283,7 +296,7 @@ def _settle(built, width, p, advice, log, started):
 
     steps = _run_until(settled, p.max_steps, "settling", built, advice)
     seconds = time.perf_counter() - started
-    weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / (width * built.depth)
+    weight = sum(O.bodies[i].state.mass for i in built.grain_ids) * settle_gravity / footprint
     log(f"prepare: settled in {steps} steps ({seconds:.1f} s), unbalanced force {unbalanced_force():.2g}; "
         f"weight stress on the base {weight:.3g} Pa ({100 * weight / p.sigma_v:.0f} % of sigma_v)")
     return steps, seconds
@@ -292,7 +305,7 @@ def _settle(built, width, p, advice, log, started):
 def _compact(scene, built, p, advice, log):
     """Stage 3: oedometric compaction under the scene's gravity, the top wall on the grains; (steps, seconds)."""
     started = time.perf_counter()
-    _build.find_engine(W.NewtonIntegrator).gravity = (*scene.gravity_vector, 0) if scene.gravity else (0, 0, 0)
+    _build.find_engine(W.NewtonIntegrator).gravity = vector3(scene.gravity_vector) if scene.gravity else (0, 0, 0)
     top = max(O.bodies[i].state.pos[1] + O.bodies[i].shape.radius for i in built.grain_ids)
     O.bodies[WALL_IDS["ymax"]].state.pos = (O.bodies[WALL_IDS["ymax"]].state.pos[0], top,
                                             O.bodies[WALL_IDS["ymax"]].state.pos[2])

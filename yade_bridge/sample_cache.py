@@ -20,12 +20,12 @@ import os
 import uuid
 
 from . import build as _build
-from .build import O, layer, yade
+from .build import O, grain_bodies, yade
 
-FORMAT = 3  # bump when the protocol changes, so old cache files are not reused
+FORMAT = 4  # bump when the protocol changes, so old cache files are not reused
 SAMPLE_TAG = "lsmpqs_sample"
 # scene fields that change the prepared sample (the rest only matter once gas flows)
-_MECHANICAL = ("friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
+_MECHANICAL = ("dimension", "friction", "cohesion", "gravity", "friction_angle", "c0", "cohesion_scaling",
                "cohesion_radius", "young", "poisson", "density", "gravity_vector")
 
 
@@ -64,8 +64,8 @@ def tag_sample(record, scene, preparation):
 def read_sample(path, scene, preparation, log):
     """Load ``path`` into O; the records stored in it, or None when the file is not used (why is logged).
 
-    Returns the record of :func:`tag_sample` and the layer's of
-    :func:`yade_bridge.build.build_layer`.  The engines and O.dt are those of
+    Returns the record of :func:`tag_sample` and the grains' of
+    :func:`yade_bridge.build.build_grains`.  The engines and O.dt are those of
     the file: the caller rebuilds them.
     """
     try:
@@ -76,7 +76,7 @@ def read_sample(path, scene, preparation, log):
         made = json.loads(O.tags[SAMPLE_TAG])
         info = json.loads(O.tags[_build.TAG])
         stored = made["inputs"]
-        grains = len(layer().grain_ids)
+        grains = len(grain_bodies().grain_ids)
     except Exception as error:  # noqa: BLE001 (whatever is wrong with the file, it is not used)
         log(f"prepare: cache file {path} is damaged or not a prepared sample ({type(error).__name__}: {error}); "
             "preparing the sample again")

@@ -52,23 +52,23 @@ def describe(built):
         "depth": built.depth, "r_max": max(O.bodies[i].shape.radius for i in built.grain_ids),
         "z_walls": [O.bodies[4].state.pos[2], O.bodies[5].state.pos[2]],
         "dt": O.dt, "iter": O.iter,
-        "layer_depth_from_tags": B.layer().depth,
+        "layer_depth_from_tags": B.grain_bodies().depth,
     }
 
 
 def check_fixed(workdir):
-    built = B.build_layer(small_packing(), Scene("fixed", 2))
+    built = B.build_grains(small_packing(), Scene("fixed", 2))
     out = describe(built)
-    out["mobility"] = B.layer().scene.mobility
+    out["mobility"] = B.grain_bodies().scene.mobility
     return out
 
 
 def check_kinematic(workdir):
-    return describe(B.build_layer(small_packing(), Scene("kinematic", 2, k0=2.0)))
+    return describe(B.build_grains(small_packing(), Scene("kinematic", 2, k0=2.0)))
 
 
 def check_frictional(workdir):
-    built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0))
+    built = B.build_grains(small_packing(), Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0))
     out = describe(built)
     out["pwave_dt"] = W.Omega().dt / (0.5 * B.utils.PWaveTimeStep())
     out["grain_friction"] = math.degrees(O.bodies[built.grain_ids[0]].material.frictionAngle)
@@ -79,14 +79,14 @@ def check_frictional(workdir):
 
 
 def check_gravity(workdir):
-    return describe(B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL, gravity=True,
+    return describe(B.build_grains(small_packing(), Scene("dem", 2, **MATERIAL, gravity=True,
                                                          gravity_vector=(0.0, -9.81))))
 
 
 def check_cohesion(workdir):
     packing = small_packing()
     scene = Scene("dem", 2, **MATERIAL, friction=True, friction_angle=30.0, cohesion=True, c0=1e5)
-    built = B.build_layer(packing, scene)
+    built = B.build_grains(packing, scene)
     out = describe(built)
     expected = scene.cohesion_of(packing.radii)
     got = [O.bodies[i].material.normalCohesion for i in built.grain_ids]
@@ -114,7 +114,7 @@ def check_cohesion(workdir):
 
 
 def check_no_cohesion_bond(workdir):
-    B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
+    B.build_grains(small_packing(), Scene("dem", 2, **MATERIAL))
     try:
         B.bond_contacts()
     except Exception as e:  # noqa: BLE001
@@ -235,7 +235,7 @@ def check_cache_pyrunner(workdir, source):
 
 
 def check_blowup(workdir):
-    built = B.build_layer(small_packing(), Scene("dem", 2, **MATERIAL))
+    built = B.build_grains(small_packing(), Scene("dem", 2, **MATERIAL))
     messages = {"sound": None}
     try:
         D.check_blowup()
@@ -254,6 +254,65 @@ def check_blowup(workdir):
             messages[name] = str(e)
         grain.state.pos, grain.state.vel = saved_pos, saved_vel
     return messages
+
+
+def small_packing_3d():
+    """A 2 x 2 x 2 block of spheres touching their neighbours along the axes (overlap 1 %), radius 1.5 micrometres."""
+    r = 1.5e-6
+    step = 2 * 0.99 * r
+    centres = np.array([(i, j, k) for i in range(2) for j in range(2) for k in range(2)], dtype=float) * step + 2 * r
+    return Packing(centres, np.full(8, r), ((0, 0, 0), centres.max(axis=0) + 2 * r))
+
+
+def check_frictional_3d(workdir):
+    packing = small_packing_3d()
+    built = B.build_grains(packing, Scene("dem", 3, **MATERIAL, friction=True, friction_angle=30.0, gravity=True,
+                                          gravity_vector=(0.0, -9.81, 0.0)))
+    out = describe(built)
+    out["box"] = D.box().tolist()
+    out["packing_box"] = packing.box.tolist()
+    out["positions_shape"] = list(D.positions().shape)
+    O.run(20, True)
+    out["stress_keys"] = sorted(D.wall_stresses())
+    return out
+
+
+def check_force_units(workdir):
+    """DemGrains.apply: lsmpqs forces to newtons, a 2D one times the layer depth, a 3D one times the length unit."""
+    from yade_bridge.coupling import DemGrains
+    out = {}
+    for dim, packing in ((2, small_packing()), (3, small_packing_3d())):
+        unit = 1e-6
+        scene = Scene("dem", dim, **MATERIAL)
+        built = B.build_grains(Packing(packing.centres, packing.radii, packing.box), scene)
+        grains = DemGrains(scene, unit)
+        forces = np.arange(1.0, 1.0 + packing.n_grains * dim).reshape(packing.n_grains, dim)
+        grains.apply(forces)
+        O.step()  # permF reads what the step synchronised
+        applied = np.array([O.forces.permF(i) for i in built.grain_ids])
+        expected = forces * (built.depth if dim == 2 else unit)
+        out[f"error_{dim}d"] = float(np.abs(applied[:, :dim] / expected - 1).max())
+        out[f"out_of_plane_{dim}d"] = float(np.abs(applied[:, dim:]).max()) if dim == 2 else 0.0
+    return out
+
+
+SMOKE_3D = P.Preparation(n_grains=30, seed=1)
+
+
+def check_prepare_3d(workdir):
+    scene = Scene("dem", 3, **MATERIAL, friction=True, friction_angle=30.0)
+    sample = P.prepare_sample(scene, SMOKE_3D, cache_dir=workdir)
+    out = {"sigma_v": sample.sigma_v, "sigma_h": sample.sigma_h, "depth": sample.depth,
+           "n_grains": sample.packing.n_grains, "dim": sample.packing.dim, "box": sample.packing.box.tolist()}
+    triax = B.find_engine(W.TriaxialStressController)
+    O.run(CONTINUE_STEPS, True)
+    while (O.iter - 1) % triax.computeStressStrainInterval:
+        O.run(1, True)
+    out["triax"] = {name: -triax.stress(B.WALL_IDS[name])[axis]
+                    for name, axis in (("ymax", 1), ("xmin", 0), ("zmin", 2))}
+    out["ours"] = D.wall_stresses()
+    out["inside"] = bool(np.all((D.positions() > D.box()[0]) & (D.positions() < D.box()[1])))
+    return out
 
 
 if __name__ == "__main__":
