@@ -74,12 +74,13 @@ def plot_configurations(runs, path, section_axis=2):
             when = "percolation" if index == r.percolation_index else ("first step" if index == 0 else "")
             title = f"{r.label}\nC = {r.curvature[index]:.2f}, Sw = {r.saturation[index]:.2f}" \
                     + (f" ({when})" if when else "")
+            gas = phi < 0
+            trapped = gas & ~gas_connected_to_inlet(gas, r.source)
             if r.grid.dim == 2:
-                gas = phi < 0
-                plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved,
-                                       trapped=gas & ~gas_connected_to_inlet(gas, r.source))
+                plot.gas_configuration(ax, phi, r.grid, r.packing, title=title, moved_centres=moved, trapped=trapped)
             else:
-                plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved)
+                plot.gas_section(ax, phi, r.grid, r.packing, axis=section_axis, title=title, moved_centres=moved,
+                                 trapped=trapped)
     fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1))
     plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
     plot.save(fig, path, tight=False)

@@ -65,23 +65,34 @@ def gas_configuration(ax, phi, grid, packing, title=None, centres=None, moved_ce
     ``displacement`` (per grain, in ``norm``'s units), grains are filled in
     greys by it, light for none.  ``view`` is (x0, x1, y0, y1), default the grid.
     """
+    start = packing.centres if centres is None else centres
+    moved = None if moved_centres is None else (moved_centres, packing.radii)
+    _draw_plane(ax, phi, trapped, (*grid.origin, *grid.upper), (start, packing.radii), moved, displacement, norm,
+                view, title)
+
+
+def _draw_plane(ax, phi, trapped, corners, start, moved, displacement, norm, view, title):
+    """Draw a plane of phi (node axes as the figure's x, y) and grain circles.
+
+    ``corners`` (x0, y0, x1, y1) of the plane's nodes; ``start`` and ``moved``
+    are (centres, radii) of the circles at the start and now (``moved`` None:
+    the grains did not move); ``displacement`` is per circle of the grains
+    drawn now.
+    """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Circle
 
-    x0, y0 = grid.origin
-    x1, y1 = grid.upper
+    x0, y0, x1, y1 = corners
     phase = (phi < 0).astype(int)
     if trapped is not None:
         phase[trapped & (phi < 0)] = 2
     ax.imshow(phase.T, origin="lower", extent=(x0, x1, y0, y1), cmap=ListedColormap(["white", GAS, CUT_OFF_GAS]),
               vmin=0, vmax=2, interpolation="nearest")
-    start = packing.centres if centres is None else centres
-    now = start if moved_centres is None else moved_centres
-    if moved_centres is not None:
-        for c, r in zip(start, packing.radii):
+    if moved is not None:
+        for c, r in zip(*start):
             ax.add_patch(Circle(c, r, fill=False, color=START_OUTLINE, linewidth=0.4, linestyle="--"))
     cmap = _pyplot().get_cmap(DISPLACEMENT_MAP)
-    for k, (c, r) in enumerate(zip(now, packing.radii)):
+    for k, (c, r) in enumerate(zip(*(start if moved is None else moved))):
         face = "none" if displacement is None else cmap(0.15 + 0.7 * norm(displacement[k]))
         ax.add_patch(Circle(c, r, facecolor=face, edgecolor=GRAIN_OUTLINE, linewidth=0.5,
                             alpha=0.85 if displacement is not None else 1.0))
@@ -162,41 +173,46 @@ def section_circles(centres, radii, axis, position):
     return centres[cut][:, keep], np.sqrt(radii[cut] ** 2 - offset[cut] ** 2), np.flatnonzero(cut)
 
 
-def gas_section(ax, phi, grid, packing, axis=2, index=None, title=None, centres=None, moved_centres=None):
-    """A node plane of a 3D run: gas (phi < 0) orange, the grains' sections outlined (colours as ``gas_configuration``).
+def gas_section(ax, phi, grid, packing, axis=2, index=None, title=None, centres=None, moved_centres=None,
+                trapped=None, displacement=None, norm=None, view=None, up=None):
+    """A node plane of a 3D run, drawn as ``gas_configuration`` draws a 2D one; returns the plane's position.
 
-    The plane is node ``index`` along ``axis`` (default the middle one).
-    ``centres`` are the original grain centres (default the packing's),
-    ``moved_centres`` those after the grains moved; each set is cut by the
-    same plane, so a grain that moved across it changes its section.
+    The plane is node ``index`` along ``axis`` (default the middle one);
+    the figure's axes are the other two, labelled, ``up`` (default the
+    later of the two) drawn vertically.  ``centres`` are the original
+    grain centres (default the packing's), ``moved_centres`` those after
+    the grains moved; each set is cut by the same plane, so a grain that
+    moved across it changes its section.  ``trapped`` is on the 3D grid,
+    ``displacement`` per grain; ``view`` is (x0, x1, y0, y1) in the
+    figure's axes, default the grid's.
     """
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Circle
-
     index = grid.shape[axis] // 2 if index is None else int(index)
     position = grid.origin[axis] + index * grid.spacing
-    keep = [a for a in range(3) if a != axis]
-    plane = np.take(phi, index, axis=axis)
-    lower = [grid.origin[a] for a in keep]
-    upper = [grid.upper[a] for a in keep]
-    ax.imshow((plane < 0).astype(int).T, origin="lower", extent=(lower[0], upper[0], lower[1], upper[1]),
-              cmap=ListedColormap(["white", GAS]), vmin=0, vmax=1, interpolation="nearest")
-    start = packing.centres if centres is None else centres
-    outlines = [(start, GRAIN_OUTLINE, "-")] if moved_centres is None else \
-        [(start, START_OUTLINE, "--"), (moved_centres, GRAIN_OUTLINE, "-")]
-    for outline, colour, style in outlines:
-        circles, radii, _ = section_circles(outline, packing.radii, axis, position)
-        for c, r in zip(circles, radii):
-            ax.add_patch(Circle(c, r, fill=False, color=colour, linewidth=0.6, linestyle=style))
-    ax.set_xlim(lower[0], upper[0])
-    ax.set_ylim(lower[1], upper[1])
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    in_plane = [a for a in range(3) if a != axis]
+    up = in_plane[1] if up is None else up
+    if up not in in_plane:
+        raise ValueError(f"up must be one of the plane's axes {in_plane}, got {up}")
+    order = [0, 1] if up == in_plane[1] else [1, 0]        # the in-plane axes as (horizontal, vertical)
+    keep = [in_plane[k] for k in order]
+
+    def circles(at):
+        centre, radius, cut = section_circles(at, packing.radii, axis, position)
+        return (centre[:, order], radius), cut
+
+    def plane(field):
+        cut = np.take(field, index, axis=axis)
+        return cut if order == [0, 1] else cut.T
+
+    start, shown = circles(packing.centres if centres is None else centres)
+    moved = None
+    if moved_centres is not None:
+        moved, shown = circles(moved_centres)
+    _draw_plane(ax, plane(phi), None if trapped is None else plane(trapped),
+                (grid.origin[keep[0]], grid.origin[keep[1]], grid.upper[keep[0]], grid.upper[keep[1]]),
+                start, moved, None if displacement is None else np.asarray(displacement)[shown], norm, view, title)
     ax.set_xlabel("xyz"[keep[0]], fontsize=8)
     ax.set_ylabel("xyz"[keep[1]], fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=9)
+    return position
 
 
 def figure_grid(n_rows, n_columns, width=3.2, height=3.0):

@@ -18,7 +18,8 @@ def figures(results, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     the right axis, the confining stresses sigma'_v and sigma'_h dashed,
     the first percolating step starred.  ``gas_configurations``: one row
     per variant, the same ``STAGES`` steps in the columns (same C, same
-    view: the part of the domain that holds grains), Pc in kPa and in
+    view: the part of the domain that holds grains; in 3D two vertical
+    sections through the gas source, x-y and z-y, so four rows), Pc in kPa and in
     units of sigma'_v above each column; gas connected to its source orange,
     cut-off gas purple, grains filled by their displacement since the start
     (colour bar, micrometres), their start positions dashed, and a scale
@@ -67,34 +68,67 @@ def _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v):
                     for name, run in runs.items()}
     norm = matplotlib.colors.Normalize(0.0, max(1e-12, max(d.max() for d in displacement["movable"])))
     grid = runs["movable"]["grid"]
-    tops = [(run["steps"]["centres"][k][:, 1] + radii).max() for run in runs.values() for k in shown]
-    view = (grid.origin[0], grid.upper[0], grid.origin[1], min(grid.upper[1], max(tops) + radii.min()))
+    tops = [(run["steps"]["centres"][k][:, UP] + radii).max() for run in runs.values() for k in shown]
+    rows = _rows(grid)
+    view_top = min(grid.upper[UP], max(tops) + radii.min())
+    width_axis = rows[0][1]
+    view = (grid.origin[width_axis], grid.upper[width_axis], grid.origin[UP], view_top)
     aspect = (view[3] - view[2]) / (view[1] - view[0])
-    fig, axes = plot.figure_grid(len(VARIANTS), len(shown), width=2.3, height=2.3 * aspect)
-    for row, name in zip(axes, VARIANTS):
+    left, right = (0.05 if grid.dim == 2 else 0.08), 0.86   # the colour bar takes the right
+    # each panel is as high as its share of the width makes it, so the rows stack without gaps
+    fig, axes = plot.figure_grid(len(rows), len(shown), width=2.3, height=2.3 * (right - left) * aspect + 0.1)
+    for row_index, (row, (name, across, plane)) in enumerate(zip(axes, rows)):
         run = runs[name]
         for column, (ax, index) in enumerate(zip(row, shown)):
             phi = run["phi"][index]
             gas = phi < 0
-            curvature = run["steps"]["curvature"][index]
-            plot.gas_configuration(ax, phi, grid, run["packing"], centres=start,
-                                   moved_centres=run["steps"]["centres"][index] if name == "movable" else None,
-                                   trapped=gas & ~gas_connected_to_inlet(gas, run["source"]),
-                                   displacement=displacement[name][column], norm=norm, view=view)
-            if name == VARIANTS[0]:
+            drawn = dict(centres=start, moved_centres=run["steps"]["centres"][index] if name == "movable" else None,
+                         trapped=gas & ~gas_connected_to_inlet(gas, run["source"]),
+                         displacement=displacement[name][column], norm=norm, view=view)
+            if grid.dim == 2:
+                plot.gas_configuration(ax, phi, grid, run["packing"], **drawn)
+            else:
+                position = plot.gas_section(ax, phi, grid, run["packing"], axis=plane,
+                                            index=_through(run["source"], plane), up=UP, **drawn)
+                ax.set_xlabel("")
+            if row_index == 0:
+                curvature = run["steps"]["curvature"][index]
                 pc = curvature * to_kpa
                 ax.set_title(f"$C\\,r_{{min}}$ = {curvature * r_min / length_unit:.2f}\n$P_c$ = {pc:.0f} kPa "
                              f"= {pc * 1e3 / sigma_v:.1f} $\\sigma'_v$", fontsize=8)
             if column == 0:
-                ax.set_ylabel(f"{name} grains", fontsize=9)
+                label = (f"{name} grains" if grid.dim == 2 else
+                         f"{name} grains\n{'xyz'[across]}-y plane, {'xyz'[plane]} = {position * to_um:.1f} $\\mu$m")
+                ax.set_ylabel(label, fontsize=9)
                 width_um = (view[1] - view[0]) * to_um
                 bar = plot.round_length(0.3 * width_um)
                 plot.scale_bar(ax, bar / to_um, f"{bar:g} $\\mu$m")
+            else:
+                ax.set_ylabel("")
     height = fig.get_figheight()
-    fig.subplots_adjust(left=0.05, right=0.86, bottom=0.4 / height, top=1 - 0.5 / height, wspace=0.05, hspace=0.04)
+    fig.subplots_adjust(left=left, right=right, bottom=0.4 / height,
+                        top=1 - 0.5 / height, wspace=0.05, hspace=0.04)
     plot.displacement_colorbar(fig, axes, norm, "grain displacement ($\\mu$m)")
     plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
     return plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
+
+
+UP = 1  # the cases' vertical axis
+
+
+def _rows(grid):
+    """The figure's rows: (variant, horizontal axis, normal of the section plane or None in 2D).
+
+    In 3D the rows are two vertical planes through the gas source, x-y and z-y, each for both variants.
+    """
+    if grid.dim == 2:
+        return [(name, 0, None) for name in VARIANTS]
+    return [(name, across, normal) for across, normal in ((0, 2), (2, 0)) for name in VARIANTS]
+
+
+def _through(source, axis):
+    """The node index along ``axis`` through the middle of the gas source."""
+    return int(round(np.mean(np.nonzero(source)[axis])))
 
 
 def _snapshots(results):
