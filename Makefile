@@ -3,7 +3,7 @@ PY_DEBIAN ?= /usr/bin/python3
 VENV ?= .venv-pypi
 export OMP_NUM_THREADS := 1
 
-.PHONY: setup setup-venv fracture readme-figures crossover opening-shape demo test bench
+.PHONY: setup setup-venv fracture fracture3d readme-figures readme-figures-3d crossover opening-shape demo test bench
 
 # Debian packages (YADE, numpy, ...) + editable install into Debian's python
 setup:
@@ -22,6 +22,14 @@ fracture: setup
 readme-figures: fracture
 	cp runs/fracture/gas_configurations.png docs/figures/fracture_gas.png
 	cp runs/fracture/capillary_curves.png docs/figures/fracture_curves.png
+
+# the same question in a 3D sample of 500 spheres
+fracture3d: setup
+	yade -L yade_bridge.noremote -x cases/fracture3d.py
+
+# the README's 3D figure: the 3D case, then its sections copied into docs/figures
+readme-figures-3d: fracture3d
+	cp runs/fracture3d/gas_configurations.png docs/figures/fracture3d_gas.png
 
 # the crossover map: fracture.py over r_min and sigma'_v, two runs at once (about 13 min on 2 cores); run
 # again, it finishes what a stop left and skips finished runs. CROSSOVER_SETTING=full: 300 grains, 3 seeds

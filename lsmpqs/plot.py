@@ -91,9 +91,9 @@ def _draw_plane(ax, phi, trapped, corners, start, moved, displacement, norm, vie
     if moved is not None:
         for c, r in zip(*start):
             ax.add_patch(Circle(c, r, fill=False, color=START_OUTLINE, linewidth=0.4, linestyle="--"))
-    cmap = _pyplot().get_cmap(DISPLACEMENT_MAP)
+    faces = None if displacement is None else displacement_colours(displacement, norm)
     for k, (c, r) in enumerate(zip(*(start if moved is None else moved))):
-        face = "none" if displacement is None else cmap(0.15 + 0.7 * norm(displacement[k]))
+        face = "none" if faces is None else faces[k]
         ax.add_patch(Circle(c, r, facecolor=face, edgecolor=GRAIN_OUTLINE, linewidth=0.5,
                             alpha=0.85 if displacement is not None else 1.0))
     view = (x0, x1, y0, y1) if view is None else view
@@ -119,13 +119,18 @@ def phase_legend(fig, **kwargs):
     return fig.legend(handles=handles, **kwargs)
 
 
-def displacement_colorbar(fig, axes, norm, label):
-    """A colour bar for the grain fill of ``gas_configuration`` (the part of the map it uses)."""
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import LinearSegmentedColormap
-
+def displacement_colours(displacement, norm):
+    """RGBA colours of grain displacements under ``norm``: light grey for none, dark for the largest."""
     full = _pyplot().get_cmap(DISPLACEMENT_MAP)
-    used = LinearSegmentedColormap.from_list("used", [full(0.15 + 0.7 * t) for t in np.linspace(0, 1, 64)])
+    return full(0.15 + 0.7 * norm(np.asarray(displacement)))
+
+
+def displacement_colorbar(fig, axes, norm, label):
+    """A colour bar for ``displacement_colours`` (the grain fill of ``gas_configuration``)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap, Normalize
+
+    used = LinearSegmentedColormap.from_list("used", displacement_colours(np.linspace(0, 1, 64), Normalize(0, 1)))
     bar = fig.colorbar(ScalarMappable(norm=norm, cmap=used), ax=axes, shrink=0.8, pad=0.02)
     bar.set_label(label, fontsize=8)
     return bar

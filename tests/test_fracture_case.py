@@ -1,5 +1,8 @@
 """The headline case's smoke setting, run as users run it: ``yade -x cases/fracture.py``, in a subprocess.
 
+The 3D case (``cases/fracture3d.py``) runs its smoke and its hard-end
+lines through the same loop: outcome fields, run files and stability.
+
 Asserts the report's outcome (docs/physics.md, "Dynamic coupled model"): with
 fixed grains the gas stays near the pores it was put in; with movable
 grains at r_min = 1 micrometre (gas pressure far above the 10 kPa
@@ -26,22 +29,22 @@ from lsmpqs.io import RunFile
 pytestmark = pytest.mark.yade
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table
+SMOKE_LINE = 7          # the 'smoke' line of cases/fracture.table and cases/fracture3d.table
 RESUME_LINE = 11        # the smoke setting with resume = 1
 TIMINGS = ("seconds",)  # datasets whose names end so are wall times, which differ run to run
 
 
-def run_case(workdir, batch):
-    """``yade -x cases/fracture.py`` in ``workdir`` with YADE_BATCH=``batch`` (TABLE:LINE)."""
+def run_case(workdir, batch, case="fracture"):
+    """``yade -x cases/CASE.py`` in ``workdir`` with YADE_BATCH=``batch`` (TABLE:LINE)."""
     if shutil.which("yade") is None:
         pytest.skip("yade is not installed (docker/install.sh installs it)")
     env = dict(os.environ, YADE_BATCH=batch, OMP_NUM_THREADS="1")
-    return subprocess.run(["yade", "-x", f"{REPO}/cases/fracture.py"], cwd=workdir, env=env,
+    return subprocess.run(["yade", "-x", f"{REPO}/cases/{case}.py"], cwd=workdir, env=env,
                           capture_output=True, text=True, timeout=600)
 
 
-def run_smoke(workdir, line=SMOKE_LINE, name="fracture-smoke"):
-    done = run_case(workdir, f"{REPO}/cases/fracture.table:{line}")
+def run_smoke(workdir, line=SMOKE_LINE, name="fracture-smoke", case="fracture"):
+    done = run_case(workdir, f"{REPO}/cases/{case}.table:{line}", case)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     return done.stdout, os.path.join(workdir, "runs", name)
 
@@ -106,7 +109,7 @@ def test_run_files_record_effects_and_the_fixed_variant_has_no_dem(smoke):
     (last_row,) = [line for line in out.splitlines() if line.startswith("[  3/3]")]
     assert last_row.endswith("GRAINS STILL MOVING"), last_row
     assert_fields_sound(os.path.join(folder, "movable.h5"))
-    for figure in ("capillary_curves.png", "gas_configurations.png", "capillary_curves.pdf",
+    for figure in ("capillary_curves.png", "gas_configurations.png", "grain_displacements.png", "capillary_curves.pdf",
                    "gas_configurations.pdf"):
         assert os.path.getsize(os.path.join(folder, figure)) > 10_000
 
@@ -230,3 +233,51 @@ def test_a_preparation_blow_up_names_the_setting_to_change(tmp_path):
     assert "outcome: failed (sample preparation blew up during settling" in out, out
     assert "raise young to at least 1e+06 Pa" in out, out
     assert "Traceback" not in done.stderr + out, done.stderr[-3000:]
+
+
+@pytest.fixture(scope="module")
+def smoke_3d(tmp_path_factory):
+    return run_smoke(tmp_path_factory.mktemp("fracture3d"), SMOKE_LINE, "fracture3d-smoke", "fracture3d")
+
+
+def test_the_3d_case_writes_its_outcome_and_run_files_of_spheres(smoke_3d):
+    """The 3D smoke (30 spheres): an outcome with its checks, 3D fields, forces in newtons, fixed grains unmoved."""
+    out, folder = smoke_3d
+    assert re.search(r"^outcome: (fracturing|capillary invasion|no invasion)$", out, re.M), out
+    assert out.count("check: ") == 3, out
+    outcome = outcome_of(folder)
+    assert outcome["sample"]["sigma_v"] == pytest.approx(1e4, rel=0.02)
+    for name in ("fixed", "movable"):
+        measured = outcome["outcome"][name]
+        # 3D measures are volumes (r_min^3) and cross-sections, not areas and widths
+        assert {"gas_volume", "section", "envelope_volume", "envelope_section", "trapped_volume"} <= set(measured)
+        assert not {"gas_area", "width", "trapped_area"} & set(measured)
+    with h5py.File(os.path.join(folder, "fixed.h5"), "r") as fixed, \
+            h5py.File(os.path.join(folder, "movable.h5"), "r") as movable:
+        assert fixed["fields/phi"].ndim == 3 and movable["steps/centres"].shape[1:] == (30, 3)
+        assert np.all(fixed["steps/centres"][...] == fixed["steps/centres"][0]), "fixed grains moved"
+        assert "dem" not in fixed.attrs["effects"] and "dem" in movable.attrs["effects"]
+        assert movable["steps/dem_steps"][...].sum() > 0
+    assert_fields_sound(os.path.join(folder, "movable.h5"))
+    for figure in ("capillary_curves.png", "gas_configurations.png", "grain_displacements.png"):
+        assert os.path.getsize(os.path.join(folder, figure)) > 10_000
+    for name in ("fixed", "movable"):
+        assert os.path.exists(os.path.join(folder, "paraview", name, "gas.pvd"))
+
+
+def test_the_3d_case_stays_finite_far_above_the_confining_stress(tmp_path):
+    """The 3D table's 'tiny' line, r_min = 0.1 micrometre: gas pressures of 0.5-1.5 MPa against 10 kPa."""
+    done = run_case(tmp_path, f"{REPO}/cases/fracture3d.table:9", "fracture3d")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    out = done.stdout
+    assert "outcome:" in out or "stopped at C r" in out, out
+    assert "Traceback" not in done.stderr + out, done.stderr[-3000:]
+    assert_fields_sound(os.path.join(tmp_path, "runs", "fracture3d-tiny", "movable.h5"))
+
+
+@pytest.mark.parametrize("case", ["fracture", "fracture3d"])
+def test_a_case_closes_yades_servers_before_it_loads_yade(case):
+    """``yade -x cases/CASE.py`` opens a TCP prompt and an XML-RPC server; the script's first action closes them."""
+    with open(os.path.join(REPO, "cases", f"{case}.py")) as script:
+        text = script.read()
+    assert text.index("noremote.close_servers()") < text.index("import yade_bridge.build"), case

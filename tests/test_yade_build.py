@@ -60,12 +60,13 @@ def _layer_checks(r):
 
 @pytest.mark.yade
 @needs_yade
-@pytest.mark.parametrize("mobility", ["fixed", "kinematic"])
+@pytest.mark.parametrize("mobility", ["fixed", "kinematic", "fixed_3d"])
 def test_grains_not_moved_by_the_dem_get_no_engines(mobility, tmp_path):
     r = run_check(mobility, tmp_path)
     assert r["names"] == [] and r["gravity"] is None
     assert r["iter"] == 0
-    _layer_checks(r)
+    if mobility != "fixed_3d":
+        _layer_checks(r)
 
 
 @pytest.mark.yade
@@ -125,6 +126,7 @@ def test_blowup_is_detected(tmp_path):
 def test_a_3d_packing_is_free_spheres_between_six_walls_on_its_box(tmp_path):
     r = run_check("frictional_3d", tmp_path)
     assert r["names"] == FRICTIONAL and r["gravity"] == [0.0, -9.81, 0.0]
+    assert not COHESIVE & set(r["names"] + r["materials"])
     assert r["blocked"] == [""] and r["depth"] is None and r["layer_depth_from_tags"] is None
     assert r["box"] == r["packing_box"] and r["z_walls"] == [r["box"][0][2], r["box"][1][2]]
     assert r["positions_shape"] == [8, 3]

@@ -23,8 +23,11 @@ def figures(results, out, length_unit, r_min, gamma, sigma_v, sigma_h):
     units of sigma'_v above each column; gas connected to its source orange,
     cut-off gas purple, grains filled by their displacement since the start
     (colour bar, micrometres), their start positions dashed, and a scale
-    bar in micrometres.  No figure (an empty tuple) when a variant has no
-    completed step.
+    bar in micrometres.  ``grain_displacements``: the movable grains'
+    displacements from the start to the last step both variants completed,
+    as arrows from the start positions (micrometres, coloured by length),
+    seen along z (x-y) and, in 3D, along x (z-y).  No figure (an empty
+    tuple) when a variant has no completed step.
     """
     runs = {name: _snapshots(run) for name, run in results.items()}
     done = min(len(run["steps"]["curvature"]) for run in runs.values())
@@ -32,7 +35,8 @@ def figures(results, out, length_unit, r_min, gamma, sigma_v, sigma_h):
         return ()
     to_kpa = gamma / length_unit / 1e3          # Pc (kPa) per unit of the solver's curvature
     return (_capillary_curves(runs, out, to_kpa, r_min, gamma, sigma_v, sigma_h)
-            + _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v))
+            + _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v)
+            + _grain_displacements(runs["movable"], done - 1, out, to_kpa, length_unit))
 
 
 def _capillary_curves(runs, out, to_kpa, r_min, gamma, sigma_v, sigma_h):
@@ -111,6 +115,45 @@ def _gas_configurations(runs, done, out, to_kpa, length_unit, r_min, sigma_v):
     plot.displacement_colorbar(fig, axes, norm, "grain displacement ($\\mu$m)")
     plot.phase_legend(fig, loc="lower center", fontsize=7, frameon=False)
     return plot.save(fig, os.path.join(out, "gas_configurations.png"), tight=False)
+
+
+def _grain_displacements(run, step, out, to_kpa, length_unit):
+    """The figure ``grain_displacements`` (see figures) of the movable run after ``step``; the paths written."""
+    import matplotlib.colors
+
+    to_um = length_unit * 1e6
+    start = run["packing"].centres * to_um
+    radii = run["packing"].radii * to_um
+    moved = run["steps"]["centres"][step] * to_um - start
+    length = np.linalg.norm(moved, axis=1)
+    norm = matplotlib.colors.Normalize(0.0, max(1e-12, length.max()))
+    grid = run["grid"]
+    source = (np.asarray(grid.origin) + grid.spacing * np.mean(np.nonzero(run["source"]), axis=1)) * to_um
+    views = [(0, "x")] if start.shape[1] == 2 else [(0, "x"), (2, "z")]
+    fig, axes = plot.figure(len(views), width=3.4, height=3.8)
+    for ax, (across, name) in zip(axes, views):
+        order = np.argsort(length)  # the longest arrows on top
+        ax.quiver(start[order, across], start[order, UP], moved[order, across], moved[order, UP],
+                  color=plot.displacement_colours(length[order], norm), angles="xy", scale_units="xy", scale=1.0,
+                  width=0.006)
+        ax.plot(source[across], source[UP], "x", color=plot.GAS, markersize=8, markeredgewidth=2,
+                label="where the gas was put")
+        lower, upper = np.asarray(grid.origin) * to_um, np.asarray(grid.upper) * to_um
+        top = max((start[:, UP] + moved[:, UP] + radii).max(), (start[:, UP] + radii).max())
+        ax.set_xlim(lower[across], upper[across])
+        ax.set_ylim(lower[UP], min(upper[UP], top + radii.min()))
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{name} ($\\mu$m)")
+        ax.set_ylabel("y ($\\mu$m)")
+        if len(views) > 1:
+            ax.set_title(f"seen along {'zx'[views.index((across, name))]}", fontsize=9)
+    curvature = run["steps"]["curvature"][step]
+    fig.suptitle(f"movable grains' displacement up to $P_c$ = {curvature * to_kpa:.0f} kPa "
+                 f"(largest {length.max():.2g} $\\mu$m)", fontsize=9)
+    axes[0].legend(fontsize=7, loc="upper right")
+    fig.subplots_adjust(left=0.1, right=0.9, bottom=0.13, top=0.85, wspace=0.3)
+    plot.displacement_colorbar(fig, list(axes), norm, "grain displacement ($\\mu$m)")
+    return plot.save(fig, os.path.join(out, "grain_displacements.png"), tight=False)
 
 
 UP = 1  # the cases' vertical axis

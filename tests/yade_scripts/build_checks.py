@@ -277,6 +277,10 @@ def check_frictional_3d(workdir):
     return out
 
 
+def check_fixed_3d(workdir):
+    return describe(B.build_grains(small_packing_3d(), Scene("fixed", 3)))
+
+
 def check_force_units(workdir):
     """DemGrains.apply: lsmpqs forces to newtons, a 2D one times the layer depth, a 3D one times the length unit."""
     from yade_bridge.coupling import DemGrains
