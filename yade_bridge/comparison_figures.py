@@ -7,6 +7,7 @@ from lsmpqs import plot
 from lsmpqs.connectivity import gas_connected_to_inlet
 
 from .experiment import VARIANTS
+from .outcome import UP_AXIS as UP
 
 STAGES = 4  # columns of the configuration figure
 
@@ -154,9 +155,6 @@ def _grain_displacements(run, step, out, to_kpa, length_unit):
     fig.subplots_adjust(left=0.1, right=0.9, bottom=0.13, top=0.85, wspace=0.3)
     plot.displacement_colorbar(fig, list(axes), norm, "grain displacement ($\\mu$m)")
     return plot.save(fig, os.path.join(out, "grain_displacements.png"), tight=False)
-
-
-UP = 1  # the cases' vertical axis
 
 
 def _rows(grid):

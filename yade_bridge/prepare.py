@@ -131,7 +131,7 @@ class Preparation:
 class Sample:
     """A prepared sample, loaded in O.
 
-    ``packing`` is the 2D packing (m) with the box on the walls; ``sigma_v``,
+    ``packing`` is the packing (m, 2D or 3D) with the box on the walls; ``sigma_v``,
     ``sigma_h`` (Pa) and ``lateral_ratio`` (K0 = sigma_h / sigma_v) are
     measured at the end of preparation; ``bonds`` the number of cohesive
     bonds; ``depth`` the 2D layer's thickness (m; None in 3D); ``path`` the cache file;
