@@ -131,7 +131,7 @@ def _grain_displacements(run, step, out, to_kpa, length_unit):
     grid = run["grid"]
     source = (np.asarray(grid.origin) + grid.spacing * np.mean(np.nonzero(run["source"]), axis=1)) * to_um
     views = [(0, "x")] if start.shape[1] == 2 else [(0, "x"), (2, "z")]
-    fig, axes = plot.figure(len(views), width=3.4, height=3.8)
+    fig, axes = plot.figure(len(views), width=3.4 if len(views) > 1 else 4.4, height=3.8)
     for ax, (across, name) in zip(axes, views):
         order = np.argsort(length)  # the longest arrows on top
         ax.quiver(start[order, across], start[order, UP], moved[order, across], moved[order, UP],
@@ -149,7 +149,7 @@ def _grain_displacements(run, step, out, to_kpa, length_unit):
         if len(views) > 1:
             ax.set_title(f"seen along {'zx'[views.index((across, name))]}", fontsize=9)
     curvature = run["steps"]["curvature"][step]
-    fig.suptitle(f"movable grains' displacement up to $P_c$ = {curvature * to_kpa:.0f} kPa "
+    fig.suptitle(f"movable grains' displacement up to $P_c$ = {curvature * to_kpa:.0f} kPa\n"
                  f"(largest {length.max():.2g} $\\mu$m)", fontsize=9)
     axes[0].legend(fontsize=7, loc="upper right")
     fig.subplots_adjust(left=0.1, right=0.9, bottom=0.13, top=0.85, wspace=0.3)
