@@ -8,7 +8,11 @@ At each imposed curvature C the gas/water interface is evolved with
     lower = max(psi, water lock),  upper = min(gas source, gas lock),
 
 so gas never enters a grain (zero contact angle), the gas source stays gas,
-and trapped phases keep their place.  The gas source is the reservoir
+and trapped phases keep their place.  With a contact angle 0 < theta < 90
+degrees the grains are no obstacle: phi is continued into them so that the
+interface meets them at theta (``lsmpqs.levelset.wetting``), ``lower``
+holds only the water locks, and every measurement reads the gas in the pore
+space, max(phi, psi) < 0.  The gas source is the reservoir
 beyond the inlet face, or an injection region (``gas_source``, e.g. gas put
 into a few pores), or both (``lsmpqs.reservoirs``).  The locks hold water
 cut off from the outlet and gas cut off from the source
@@ -30,8 +34,8 @@ from .connectivity import face_slice, parse_face, percolates
 from .geometry import mask_level_set
 from .grid import Grid
 from .morphology import sphere_invasion
-from .levelset import (RUNGE_KUTTA_STAGES, SCHEMES, PaddedLayout, clamp_nodes, curvature_at, nodes_near,
-                       nodes_within, pqs_stage, reinitialise_step, subcell_distances)
+from .levelset import (RUNGE_KUTTA_STAGES, SCHEMES, PaddedLayout, clamp_nodes, continue_into_solid, curvature_at,
+                       nodes_near, nodes_within, pqs_stage, reinitialise_step, solid_normals, subcell_distances)
 from .records import StepRecord
 from .reservoirs import Reservoirs
 from .rest import CHECK_TRAVEL, GRADIENT_TOLERANCE, RestTest, march_parameters
@@ -41,6 +45,8 @@ from .vacated import check_vacated_space, fill_vacated
 LOG = logging.getLogger(__name__)
 BUFFER = 3.0          # node spacings of reinitialised buffer beyond the band (the WENO5 reach)
 REINIT_DTAU = 0.3     # reinitialisation pseudo-time step, in node spacings
+STAGE_CONTINUATIONS = 2    # continuation steps into the grains after every Runge-Kutta stage (contact angle)
+INSTALL_CONTINUATIONS = 20  # ...after a field is installed, reinitialised or jumped morphologically
 
 
 class PQSSolver:
@@ -68,13 +74,21 @@ class PQSSolver:
         Level set (negative inside) of an injection region on the solver's
         grid: gas held at the imposed pressure throughout, like the inlet
         reservoir.  Gas cut off from every source is trapped (see ``trapping``).
+    contact_angle : float
+        theta through water, degrees, in [0, 90) (the scene's ``contact_angle``).
+        0: the grains are an obstacle to the gas; above 0 the interface meets
+        them at theta (``lsmpqs.levelset.wetting``).
     """
 
     def __init__(self, packing, voxels_per_radius, inlet="x-", outlet="x+", settings=None, trapping=True,
-                 initial_gas=None, gas_source=None):
+                 initial_gas=None, gas_source=None, contact_angle=0.0):
         if not voxels_per_radius >= 2:
             raise ValueError(f"voxels_per_radius must be at least 2 (got {voxels_per_radius}); "
                              "4 or more across the narrowest throat is needed for accurate entry curvatures")
+        if not (np.isfinite(contact_angle) and 0.0 <= contact_angle < 90.0):
+            raise ValueError(f"contact_angle is theta through water in degrees, in [0, 90); got {contact_angle!r}")
+        self.contact_angle = float(contact_angle)
+        self._cos_theta = np.cos(np.radians(self.contact_angle))
         self.packing = packing
         self.settings = settings or SolverSettings()
         self.trapping = trapping
@@ -118,12 +132,13 @@ class PQSSolver:
     # --- state ---------------------------------------------------------------------------
     @property
     def phi(self):
-        """The interface level set on the grid nodes (a copy)."""
-        return self.layout.interior(self._phi).copy()
+        """The interface level set on the grid nodes, masked by the grains (max(phi, psi), a copy)."""
+        return self._pore_phi().copy()
 
     def state(self):
-        """Everything needed to continue from here: phi and the two trapping locks."""
-        return {"phi": self.phi, "water_lock": self.water_lock.copy(), "gas_lock": self.gas_lock.copy()}
+        """Everything needed to continue from here: phi (inside the grains too) and the two trapping locks."""
+        return {"phi": self.layout.interior(self._phi).copy(), "water_lock": self.water_lock.copy(),
+                "gas_lock": self.gas_lock.copy()}
 
     def restore(self, state):
         """Continue from a ``state()`` (e.g. one read back from a run file)."""
@@ -134,16 +149,50 @@ class PQSSolver:
         self.gas_lock = np.array(state["gas_lock"], dtype=float)
         self._install(np.asarray(state["phi"], dtype=float))
 
+    @property
+    def wetting(self):
+        """True when the interface meets the grains at a contact angle above zero."""
+        return self.contact_angle > 0.0
+
     def _install(self, phi):
         inner = self.layout.interior
-        lower = self.layout.pad(np.maximum(np.maximum(self.psi, inner(self.reservoirs.water)), self.water_lock))
+        obstacle = -np.inf if self.wetting else self.psi
+        lower = self.layout.pad(np.maximum(np.maximum(obstacle, inner(self.reservoirs.water)), self.water_lock))
         upper = self.layout.pad(np.minimum(inner(self.reservoirs.gas), self.gas_lock))
         self.reservoirs.hold_in_ghosts(lower, upper)
         self._lower, self._upper = lower, upper
+        # the rest test measures the free interface in the pore space: grain nodes count as held
+        self._held_below = self.layout.pad(np.where(self.psi > 0, np.inf, inner(lower))) if self.wetting else lower
         self._phi = self.layout.pad(phi)
         self._phases_without_news = None  # see _update_trapping
         self._connected_gas = None
         self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
+        if self.wetting:
+            self._scratch = np.empty_like(self._phi)
+            self._psi_padded = self.layout.pad(self.psi)
+            self._solid = self.layout.interior_index[self.psi.ravel() > 0]
+            self._select_solid(self._outer)
+
+    def _select_solid(self, reach):
+        """The grain nodes within ``reach`` of the interface, whose phi the contact angle sets, and their normals."""
+        flat = self._phi.ravel()
+        self._solid_band = nodes_within(flat, self._solid, reach)
+        self._solid_normals = solid_normals(self._psi_padded, self._solid_band, self.layout.strides)
+        self._continue(INSTALL_CONTINUATIONS)
+
+    def _continue(self, iterations, field=None):
+        """Continue phi into the grains at the contact angle (no-op at zero angle)."""
+        if not self.wetting:
+            return
+        field = self._phi if field is None else field
+        self._fill_ghosts(field)
+        continue_into_solid(field.ravel(), self._scratch.ravel(), self._solid_band, self._solid_normals,
+                            self.layout.strides, self._cos_theta, iterations)
+
+    def _pore_phi(self):
+        """Interior phi with the gas confined to the pore space: max(phi, psi) (phi itself at zero angle)."""
+        phi = self.layout.interior(self._phi)
+        return np.maximum(phi, self.psi) if self.wetting else phi
 
     def source_nodes(self):
         """Boolean mask of the nodes gas can be connected to: the inlet face and the injection region."""
@@ -184,11 +233,11 @@ class PQSSolver:
 
     def water_saturation(self):
         """Water volume over pore volume."""
-        return 1.0 - self._volume(self.layout.interior(self._phi)) / self._pore_volume
+        return 1.0 - self._volume(self._pore_phi()) / self._pore_volume
 
     def gas(self):
-        """Boolean gas mask on the grid nodes."""
-        return self.layout.interior(self._phi) < 0
+        """Boolean gas mask on the grid nodes (pore space only)."""
+        return self._pore_phi() < 0
 
     def percolated(self):
         """Does gas connected to the source reach the outlet (the node plane next to its reservoir)?"""
@@ -202,13 +251,13 @@ class PQSSolver:
         spacing, 0 where gas touches a grain).
         """
         dx = self.grid.spacing
-        phi = self.layout.interior(self._phi)
+        phi = self._pore_phi()
         width = 1.5 * dx
         near = np.abs(phi) < width
         gradient = np.gradient(self._phi, dx)
         norm = np.sqrt(sum(self.layout.interior(g) ** 2 for g in gradient))
         delta = np.where(near, (1.0 + np.cos(np.pi * phi / width)) / (2.0 * width), 0.0)
-        free = np.clip((phi - self.layout.interior(self._lower)) / dx, 0.0, 1.0)
+        free = np.clip((phi - np.maximum(self.layout.interior(self._lower), self.psi)) / dx, 0.0, 1.0)
         return float(np.sum(delta * norm * free * self._weights)) * self.grid.voxel_volume
 
     def free_interface_curvature(self, clearance):
@@ -219,7 +268,7 @@ class PQSSolver:
         for an umbilic surface, kappa_0 = kappa / (1 - phi kappa / (d - 1)),
         exact for circles and spheres.
         """
-        phi = self.layout.interior(self._phi)
+        phi = self._pore_phi()
         selected = (np.abs(phi) < self.grid.spacing) & (self.psi < -clearance) \
             & (self.water_lock == -np.inf) & (self.gas_lock == np.inf)
         nodes = self.layout.interior_index.reshape(self.grid.shape)[selected]
@@ -240,6 +289,7 @@ class PQSSolver:
             self._fill_ghosts(source)
             pqs_stage(source.ravel(), self._phi.ravel(), out.ravel(), alpha, band, self.layout.strides,
                       self.grid.spacing, dt, curvature, self._scheme, self._lower.ravel(), self._upper.ravel())
+            self._continue(STAGE_CONTINUATIONS, out)
 
     def _reinitialise(self):
         """Signed distance within the band plus buffer; returns the new band."""
@@ -264,11 +314,15 @@ class PQSSolver:
             np.copyto(phi, source)
         clamp_nodes(flat, region, self._lower.ravel(), self._upper.ravel(), self._outer)
         self._fill_ghosts(phi)
+        if self.wetting:
+            self._select_solid(self._outer)
         for extra in self._buffers[1:]:
             np.copyto(extra, phi)
-        if self.settings.narrow_band:
-            return nodes_within(flat, self.layout.interior_index, self._band)
-        return self.layout.interior_index
+        band = nodes_within(flat, self.layout.interior_index, self._band) if self.settings.narrow_band \
+            else self.layout.interior_index
+        if self.wetting:  # grain nodes follow the pore space by the continuation alone
+            band = band[self._psi_padded.ravel()[band] <= 0]
+        return band
 
     def _update_trapping(self):
         """Lock water cut off from the outlet and gas cut off from the source; True if anything new.
@@ -280,7 +334,7 @@ class PQSSolver:
         alone is not labelled while it only grows from the gas the last
         labelling found connected (``trapping.gas_stays_connected``).
         """
-        phi = self.layout.interior(self._phi)
+        phi = self._pore_phi()
         phases = (phi < 0, phi > 0)
         if self._phases_without_news is not None and all(
                 np.array_equal(a, b) for a, b in zip(phases, self._phases_without_news)):
@@ -295,7 +349,7 @@ class PQSSolver:
             self._phases_without_news = phases
             return False
         trapping.lock(phi, new_water, new_gas, self.water_lock, self.gas_lock)
-        self._install(phi.copy())
+        self._install(self.layout.interior(self._phi).copy())
         return True
 
     def _invade_by_spheres(self, curvature):
@@ -307,11 +361,12 @@ class PQSSolver:
         phi = self.layout.interior(self._phi)
         phi[...] = np.maximum(np.minimum(phi, np.maximum(balls, -self._outer)), self.layout.interior(self._lower))
         self._fill_ghosts(self._phi)
+        self._continue(INSTALL_CONTINUATIONS)
 
     def _restart_cycle(self, rest):
         """Reinitialise and rebuild the band, and tell the rest test what to measure against; returns the band."""
         band = self._reinitialise()
-        rest.restart(band, self._phi.ravel().copy(), self._lower.ravel(), self._upper.ravel())
+        rest.restart(band, self._phi.ravel().copy(), self._held_below.ravel(), self._upper.ravel())
         return band
 
     def equilibrate(self, curvature):

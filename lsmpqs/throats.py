@@ -79,6 +79,28 @@ def walled_throat_2d(radius=1.0, half_gap=0.2, length=1.5, inset=0.3):
     return Packing([[0.0, -y], [0.0, y]], [radius, radius], [[-length, -y - inset], [length, y + inset]])
 
 
+def two_disk_critical_curvature(radius_low, radius_high, half_gap, contact_angle=0.0):
+    """Entry curvature of the throat of ``throat_2d``: a circular meniscus meeting both disks at theta.
+
+    A circle of radius r meets a disk of radius R at the angle theta (through
+    water) when their centres are d = sqrt(r^2 + R^2 + 2 r R cos(theta)) apart.
+    The meniscus of least radius that spans the throat has its centre on the
+    line of the disk centres, so d_low + d_high = R_low + R_high + 2 h, solved
+    for r (d grows with r); the entry curvature is 1/r.  Equal disks:
+    C = 1 / (sqrt((R + h)^2 - R^2 sin^2(theta)) - R cos(theta)), 1/h at theta = 0.
+    Contact angle in degrees, in [0, 90).
+    """
+    if not 0.0 <= contact_angle < 90.0:
+        raise ValueError(f"contact_angle is theta through water in degrees, in [0, 90); got {contact_angle}")
+    c = math.cos(math.radians(contact_angle))
+    span = radius_low + radius_high + 2.0 * half_gap
+
+    def excess(r):
+        return sum(math.sqrt(r * r + R * R + 2.0 * r * R * c) for R in (radius_low, radius_high)) - span
+
+    return 1.0 / _bisect(excess, 0.0, span, 1e-14 * span)
+
+
 def tangent_meniscus_apex(radius, half_gap, curvature):
     """x of the apex of a meniscus of radius 1/C tangent to both disks of ``half_throat_2d`` (zero contact angle)."""
     rho = 1.0 / curvature

@@ -32,7 +32,8 @@ def _tiny_packings():
 
 
 def compile_kernels():
-    """Run a few time steps, a reinitialisation, a trapping check, a curvature sample and the forces in 2D and 3D.
+    """Run a few time steps, a reinitialisation, a trapping check, a curvature sample and the forces in 2D and 3D,
+    at zero contact angle and (the continuation into the grains) at 30 degrees.
 
     The kernels take the scheme and the dimension as arguments, not as
     types, so one call per dimension compiles every variant.
@@ -48,6 +49,7 @@ def compile_kernels():
             solver.equilibrate(2.0)
             solver.free_interface_curvature(clearance=0.0)
             grain_forces(solver.phi, solver.grid, solver.packing, pc=2.0, gamma=1.0)
+            PQSSolver(packing, 4, settings=settings, contact_angle=30.0).equilibrate(2.0)
     return time.perf_counter() - started
 
 
