@@ -78,6 +78,8 @@ def _parser():
     drain_cmd.add_argument("--vacated-space", choices=VACATED_SPACE, default="touching",
                            help="kinematic: space a grain leaves fills with the fluid that touched it there "
                                 "(default) or with water (docs/kinematic_cases.md)")
+    drain_cmd.add_argument("--contact-angle", type=float, default=0.0, metavar="DEGREES",
+                           help="theta through water, degrees, in [0, 90) (default 0: perfectly water-wet)")
     drain_cmd.add_argument("--gamma", type=float, default=1.0,
                            help="interfacial tension for the stored forces (default 1: forces in units of gamma)")
     drain_cmd.add_argument("--resume", action="store_true",
@@ -209,7 +211,8 @@ def _scene(args, dim):
     """The Scene the options describe: both force terms are stored, in units of --gamma."""
     rigid_fraction = 0.8 if args.rigid_fraction is None else args.rigid_fraction
     return Scene(args.grains, dim, surface_tension=True, trapping=not args.no_trapping, gamma=args.gamma,
-                 k0=args.k0, rigid_fraction=rigid_fraction, vacated_space=args.vacated_space)
+                 k0=args.k0, rigid_fraction=rigid_fraction, vacated_space=args.vacated_space,
+                 contact_angle=args.contact_angle)
 
 
 SETTING_OPTIONS = {"trapping": "--no-trapping", "scheme": "--scheme", "speed_tolerance": "--speed-tolerance"}

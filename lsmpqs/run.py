@@ -102,7 +102,7 @@ def drain(packing, schedule, voxels_per_radius, out, scene=None, numerics=None, 
     grains, settings = scene.grain_model(), scene.solver_settings(**(numerics or {}))
     check_memory(packing, voxels_per_radius, max_memory)
     solver = PQSSolver(packing, voxels_per_radius, inlet=inlet, outlet=outlet, settings=settings,
-                       trapping=scene.trapping, initial_gas=initial_gas)
+                       trapping=scene.trapping, initial_gas=initial_gas, contact_angle=scene.contact_angle)
     check_pore_space(solver)
     return _recorded_run(out, solver, "drainage", schedule, grains, field_stride, scene, progress, heartbeat)
 
@@ -170,7 +170,8 @@ def solver_at_end(run_file, settings=None):
     """A solver standing at the last completed step of ``run_file``: what resume and imbibition continue.
 
     ``settings`` replaces the run's own solver settings (a case resumed with
-    its current ones); trapping is the run's own (``RunFile.trapping``).
+    its current ones); trapping is the run's own (``RunFile.trapping``), and
+    so is the contact angle (its grain model's).
     """
     attrs = run_file.attrs
     packing = run_file.packing(-1 if run_file.completed_steps else None)
@@ -179,11 +180,17 @@ def solver_at_end(run_file, settings=None):
     try:
         solver = PQSSolver(packing, float(attrs["voxels_per_radius"]), inlet=inlet, outlet=attrs["outlet"],
                            settings=settings or run_file.settings(), trapping=run_file.trapping(),
-                           gas_source=saved.get("gas_source"))
+                           gas_source=saved.get("gas_source"), contact_angle=stored_contact_angle(run_file))
         solver.restore({name: saved[name] for name in STATE_FIELDS})
     except (ValueError, KeyError) as error:
         raise RunFileError(f"{run_file.path}: the stored run cannot be continued: {error}") from None
     return solver
+
+
+def stored_contact_angle(run_file):
+    """The contact angle (degrees) ``run_file`` ran at: its scene's, or for a run file without one its grain model's."""
+    scene = run_file.attrs.get("scene")
+    return Scene.from_json(scene).contact_angle if scene is not None else grain_model(run_file).contact_angle
 
 
 def grain_model(run_file):

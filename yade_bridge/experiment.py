@@ -99,7 +99,7 @@ def compare(packing, scene, schedule, voxels_per_radius, gas_source, length_unit
             solver, run_file = _reopen(path, settings)
         else:
             solver = PQSSolver(packing, voxels_per_radius, inlet=None, outlet=outlet, settings=settings,
-                               trapping=scene.trapping, gas_source=gas_source)
+                               trapping=scene.trapping, gas_source=gas_source, contact_angle=scene.contact_angle)
             run_file = _create_run_file(path, solver, schedule, models[name], scene, length_unit)
         variants[name] = Variant(name, path, solver, models[name], run_file)
         if wanted(progress, sys.stdout):
