@@ -92,11 +92,11 @@ sys.path.insert(0, os.path.join(HERE, ".."))            # this checkout's lsmpqs
 
 from _accuracy.figure import plot  # noqa: E402
 from _accuracy.scaling import scaling, throat3d_scaling  # noqa: E402
-from _accuracy.sweeps import pack3d_rows, throat2d_rows, throat3d_rows, warm_up  # noqa: E402
+from _accuracy.sweeps import pack3d_rows, throat2d_angle_rows, throat2d_rows, throat3d_rows, warm_up  # noqa: E402
 from _accuracy.tables import CASE_TITLES, SCALING_HEADING, log, markdown_sections, print_tables, write_csv  # noqa: E402
 from lsmpqs.pages import RESULTS, write_page  # noqa: E402
 
-CASES = ("throat2d", "throat3d", "pack3d", "scaling")
+CASES = ("throat2d", "throat2d_angle", "throat3d", "pack3d", "scaling")
 ABOUT = """Written by `benchmarks/accuracy_cost.py`; its docstring says how each column is measured.
 Every row: [accuracy_cost.csv](accuracy_cost.csv).  Wall times are of one process on a shared
 machine: compare rows of one run with each other.
@@ -126,6 +126,8 @@ def main():
     rows, throat_exponents, scaled = [], {}, None
     if "throat2d" in wanted:
         rows += throat2d_rows(args.quick)
+    if "throat2d_angle" in wanted:
+        rows += throat2d_angle_rows(args.quick)
     if "throat3d" in wanted:
         three = throat3d_rows(args.quick)
         rows += three

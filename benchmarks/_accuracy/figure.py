@@ -2,6 +2,7 @@
 import numpy as np
 
 PANELS = [(("throat2d",), "entry", "2D throat: |entry C error| vs 1/h (bisection floor 0.12 %)"),
+          (("throat2d_angle",), "entry", "2D throat at 30 degrees: |entry C error| vs the circular meniscus"),
           (("throat3d",), "entry", "3D throat: |entry C error| vs MS-P (converged level set lies below)"),
           (("pack3d",), "mean_dSw", "3D pack: mean |dSw| vs finest (6 voxels/radius)"),
           (("throat2d", "pack3d"), "force_err", "forces: rel. RMS vs finest (o 2D throat, s 3D pack)")]
@@ -27,12 +28,14 @@ def pareto(points):
 
 
 def plot(rows, path):
-    """Draw the four panels of ``PANELS`` from ``rows`` and save them to ``path``."""
+    """Draw the panels of ``PANELS`` from ``rows`` (two rows of three, the last left empty) and save them to ``path``."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    fig, axes = plt.subplots(2, 3, figsize=(15.5, 8.5))
+    for ax in axes.ravel()[len(PANELS):]:
+        ax.axis("off")
     colours = {}
     for ax, (cases, metric, title) in zip(axes.ravel(), PANELS):
         for case in cases:

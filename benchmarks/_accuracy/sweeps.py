@@ -4,7 +4,8 @@ from dataclasses import replace
 import numpy as np
 
 from lsmpqs import PQSSolver, SolverSettings
-from lsmpqs.throats import haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat, throat_2d
+from lsmpqs.throats import (haines_curvature, mirror_mismatch, msp_critical_curvature, three_sphere_throat, throat_2d,
+                            two_disk_critical_curvature)
 
 from .measure import Setting, drain, knob_variants, relative_rms
 from .pack import compare_pack, pack_column, run_pack
@@ -78,6 +79,27 @@ def throat2d_rows(quick):
                             run, replace(default, voxels=20 if quick else 30))
     for row in rows:
         row["force_err"] = relative_rms(row["_forces"], reference["_forces"]) if "_forces" in row else np.nan
+    return rows
+
+
+def throat2d_angle_rows(quick, theta=30.0):
+    """The 2D throat at a contact angle: entry against the circular meniscus meeting both disks at theta.
+
+    The same throat, default and bisection as ``throat2d_rows``; resolution and
+    speed tolerance only (the forces' closed form there is for theta = 0).
+    """
+    expected = two_disk_critical_curvature(1.0, 1.0, HALF_GAP, theta)
+    default = Setting(10 if quick else 15, 0.02, SolverSettings())
+    values = {"voxels_per_radius": [5, 7.5] if quick else [5, 7.5, 10, 20, 25],
+              "speed_tolerance": [3e-3] if quick else [3e-2, 3e-3, 1e-3]}
+    variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
+
+    def run(setting):
+        return run_throat("throat2d_angle", lambda v: throat_2d(half_gap=HALF_GAP), expected, 0.9, 0.0025, setting,
+                          contact_angle=theta)
+
+    rows, _ = sweep(f"2D throat at theta = {theta:g} degrees, entry {expected:.4f}", variants,
+                    run, replace(default, voxels=20 if quick else 30))
     return rows
 
 

@@ -49,6 +49,7 @@ CASE_COLUMNS = {
     "throat2d": _setting_columns(6) + _ENTRY_COLUMNS
     + [Column("F err %", 8, lambda r: pct(r.get("force_err"), False)),
        Column("F vs exact %", 12, lambda r: pct(r.get("force_err_analytic"), False))] + _COST_COLUMNS,
+    "throat2d_angle": _setting_columns(6) + _ENTRY_COLUMNS + _COST_COLUMNS,
     "throat3d": _setting_columns(6) + _ENTRY_COLUMNS
     + [Column("mirror", 6, lambda r: f"{r['mirror_mismatch']:.2f}")] + _COST_COLUMNS,
     "pack3d": _setting_columns(4)
@@ -57,6 +58,8 @@ CASE_COLUMNS = {
     + _COST_COLUMNS + [Column("Sw at C", 0, lambda r: r["sw_curve"], "<")]}
 # heading on the results page, and the table's title
 CASE_TITLES = {"throat2d": ("2D throat", "2D throat: entry against 1/h = 5; forces at C = 4.5 (rel. RMS)"),
+               "throat2d_angle": ("2D throat at 30 degrees",
+                                  "2D throat, contact angle 30 degrees: entry against the circular meniscus, C = 4.4475"),
                "throat3d": ("3D three-sphere throat", "3D three-sphere throat: entry against MS-P"),
                "pack3d": ("3D pack", "3D pack: C-Sw curve and per-grain forces against the reference (finest) row")}
 SCALING_HEADING = "Scaling"

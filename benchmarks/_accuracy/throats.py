@@ -53,11 +53,12 @@ def entry_errors(low, high, expected, first_wet):
     return entry, entry / expected - 1.0, read
 
 
-def run_throat(case, packing_for, expected, start, resolve, setting, force_at=None, analytic_force=None):
+def run_throat(case, packing_for, expected, start, resolve, setting, force_at=None, analytic_force=None,
+               contact_angle=0.0):
     """One setting on a throat: the timed schedule, forces at ``force_at``, bisection, memory pass."""
     packing = packing_for(setting.voxels)
     setting = setting.capped()
-    solver, construction = timed_solver(packing, setting)
+    solver, construction = timed_solver(packing, setting, contact_angle=contact_angle)
     schedule = throat_schedule(expected, start, setting)
     records, step_forces, states, wall = drain(solver, schedule, True)
     forces = {"total": f for r, f in zip(records, step_forces)
@@ -78,7 +79,7 @@ def run_throat(case, packing_for, expected, start, resolve, setting, force_at=No
         row["_forces"] = forces["total"]
         if analytic_force is not None:
             row["force_err_analytic"] = relative_rms(forces["total"], analytic_force)
-    row["peak_MB"] = peak_memory(packing, setting, states, [r.curvature for r in records])
+    row["peak_MB"] = peak_memory(packing, setting, states, [r.curvature for r in records], contact_angle=contact_angle)
     return row
 
 
