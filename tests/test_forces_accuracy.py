@@ -152,31 +152,34 @@ def pore_ring(gaps=(0.4, 0.5, 0.45, 0.6, 0.5)):
 
 
 @pytest.mark.filterwarnings("ignore:the inlet face")   # the inlet is sealed on purpose
-def test_forces_on_a_trapped_bubble_computed_by_pqs_sum_to_zero():
-    # Gas put in the pore grows to rest at C = 2.5 with a meniscus (zero contact angle) in each
-    # throat; it touches no box face and no other grain, so the forces on the five ring disks sum
-    # to zero.  What is left measures the solver's menisci and the force integration together.
+@pytest.mark.parametrize("theta", [0.0, 30.0])
+def test_forces_on_a_trapped_bubble_computed_by_pqs_sum_to_zero(theta):
+    # Gas put in the pore grows to rest at C = 2.5 with a meniscus meeting the disks at theta in each
+    # throat (entries above 3 at 30 degrees); it touches no box face and no other grain, so the forces
+    # on the five ring disks sum to zero.  What is left measures the solver's menisci and the force
+    # integration together.
     packing = pore_ring()
     curvature = 2.5
     imbalance = []
     for voxels in (12, 24):
         probe = PQSSolver(packing, voxels)
         bubble = np.linalg.norm(node_coordinates(probe.grid), axis=-1) - 0.5
-        solver = PQSSolver(packing, voxels, initial_gas=bubble)
+        solver = PQSSolver(packing, voxels, initial_gas=bubble, contact_angle=theta)
         record = solver.equilibrate(curvature)
         assert record.converged
         labels, count = ndimage.label(solver.phi < 0)
         assert count == 1, "the bubble must be the only gas"
-        f = grain_forces(solver.phi, solver.grid, packing, curvature, 1.0)
+        f = grain_forces(solver.phi, solver.grid, packing, curvature, 1.0, contact_angle=theta)
         assert (f.gas_fraction[:5] > 0.1).all() and (f.gas_fraction[5:] == 0).all()
         assert (f.total[5:] == 0).all()
         largest = np.linalg.norm(f.total, axis=1).max()
         imbalance.append(np.linalg.norm(f.total.sum(axis=0)) / largest)
         print(f"{voxels} nodes per radius 0.8: |sum F| / max |F_i| = {imbalance[-1]:.4f}, "
               f"r = {np.round(f.gas_fraction[:5], 3)}")
-    # measured 4.8 % at 12 and 1.6 % at 24 nodes per smallest radius
+    # measured 4.8 % at 12 and 1.6 % at 24 nodes per smallest radius at theta = 0, 3.0 % and 1.8 % at 30,
+    # where the menisci converge to first order only (docs/physics.md, "Contact angle in the interface")
     assert imbalance[1] < 0.03
-    assert imbalance[1] < 0.6 * imbalance[0]
+    assert imbalance[1] < (0.6 if theta == 0 else 0.75) * imbalance[0]
 
 
 # --- contacts and mirror faces ----------------------------------------------------------------
