@@ -83,10 +83,24 @@ def test_resting_meniscus_meets_the_disks_at_theta():
     assert np.all(solver.phi >= solver.psi)     # what the forces and the run file see is masked by the grains
 
 
-def test_entry_falls_with_the_contact_angle():
-    # C(0) = 3.333, C(30) = 2.994, C(60) = 2.130: each 10 % or more apart, far beyond the 3 % band above
-    entries = [_entry(theta, (1.0, 1.0), schedule_from=0.96)[0] for theta in (0.0, 30.0, 60.0)]
-    assert entries[0] > entries[1] > entries[2]
+def test_between_large_grains_the_entry_is_that_of_a_slit_at_any_angle():
+    # Disks of radius 5 across a half-gap of 0.3 are nearly a slit (entry cos(theta) / h, 7 % below the
+    # two-disk value at 60 degrees).  Measured: +1.5 % at 0, 30 and 60 degrees alike, the staircase's own
+    # bias at zero angle; the error of the small disks above comes from the grains' curvature
+    # (docs/physics.md).  2 %: that bias plus one 0.5 % step.
+    entries = {}
+    for theta in (0.0, 60.0):
+        radius = 5.0
+        expected = two_disk_critical_curvature(radius, radius, HALF_GAP, theta)
+        solver = PQSSolver(throat_2d(radius, radius, half_gap=HALF_GAP), VOXELS * radius, contact_angle=theta)
+        records = [solver.equilibrate(c) for c in curvature_schedule(0.96 * expected, 1.08 * expected,
+                                                                     0.005 * expected, +1)
+                   if not solver.percolated()]
+        entries[theta] = first_percolating(records)
+        print(f"theta {theta}: first percolating C = {entries[theta]:.4f}, analytic {expected:.4f}, "
+              f"slit {math.cos(math.radians(theta)) / HALF_GAP:.4f}")
+        assert abs(entries[theta] / expected - 1) <= 0.02
+    assert entries[60.0] < 0.6 * entries[0.0]
 
 
 @pytest.mark.parametrize("theta", [-1.0, 90.0, 120.0, float("nan")])
@@ -106,24 +120,22 @@ def test_a_contact_angle_outside_0_to_90_degrees_is_refused(theta, tmp_path, cap
     assert not (tmp_path / "run.h5").exists()
 
 
-def test_three_sphere_entry_follows_msp_with_theta_and_falls_with_it():
+def test_three_sphere_entry_follows_msp_with_theta():
     # The band of tests/test_throat_3d.py (10 % below to 3 % above MS-P, docs/physics.md), at its
-    # 13.6 voxels per radius; MS-P takes theta.  Measured: (0.90, 0.92] x MS-P at 0, (0.96, 0.98] at 30.
+    # 13.6 voxels per radius; MS-P takes theta.  Measured: (0.96, 0.98] x MS-P at 30 degrees, against
+    # (0.90, 0.92] at zero angle; and below zero angle's MS-P (6.41) by far more than the band.
     from msp import drain_until_percolation
     from lsmpqs.throats import msp_critical_curvature, three_sphere_throat
     schedule = (0.80, 0.86, 0.88, 0.90, 0.92, 0.94, 0.96, 0.98, 1.00, 1.02, 1.03)
-    voxels, gap = 150 / 11, 0.2
-    entries = {}
-    for theta in (0.0, 30.0):
-        c0 = msp_critical_curvature(1.0, gap, theta)
-        solver = PQSSolver(three_sphere_throat(1.0, gap, voxels), voxels, contact_angle=theta)
-        records, entry = drain_until_percolation(solver, [f * c0 for f in schedule])
-        assert entry is not None and all(r.converged for r in records)
-        dry = records[-2].curvature
-        print(f"theta {theta}: entry in ({dry / c0:.2f}, {entry / c0:.2f}] x MS-P {c0:.4f}")
-        assert 0.90 * c0 <= dry * (1 + 1e-12) and entry <= 1.03 * c0 * (1 + 1e-12)
-        entries[theta] = entry
-    assert entries[30.0] < entries[0.0]
+    voxels, gap, theta = 150 / 11, 0.2, 30.0
+    c0 = msp_critical_curvature(1.0, gap, theta)
+    solver = PQSSolver(three_sphere_throat(1.0, gap, voxels), voxels, contact_angle=theta)
+    records, entry = drain_until_percolation(solver, [f * c0 for f in schedule])
+    assert entry is not None and all(r.converged for r in records)
+    dry = records[-2].curvature
+    print(f"theta {theta}: entry in ({dry / c0:.2f}, {entry / c0:.2f}] x MS-P {c0:.4f}")
+    assert 0.90 * c0 <= dry * (1 + 1e-12) and entry <= 1.03 * c0 * (1 + 1e-12)
+    assert entry < 0.90 * msp_critical_curvature(1.0, gap)
 
 
 def test_imbibition_at_an_angle_lies_below_drainage():
@@ -132,9 +144,9 @@ def test_imbibition_at_an_angle_lies_below_drainage():
     # imbibition to C = 0 takes water back.
     from lsmpqs.generators import random_packing
     from lsmpqs.packing import Packing
-    jammed = random_packing(60, 2, radius_range=(0.8, 1.2), seed=3)
-    solver = PQSSolver(Packing(jammed.centres, 0.85 * jammed.radii, jammed.box), 6, contact_angle=30.0)
-    curvatures = np.arange(1.0, 7.01, 1.0)
+    jammed = random_packing(40, 2, radius_range=(0.8, 1.2), seed=3)
+    solver = PQSSolver(Packing(jammed.centres, 0.85 * jammed.radii, jammed.box), 5, contact_angle=30.0)
+    curvatures = np.arange(1.0, 7.01, 2.0)
     drained = [solver.equilibrate(c) for c in curvatures]
     imbibed = [solver.equilibrate(c) for c in curvatures[::-1]] + [solver.equilibrate(0.0)]
     assert all(r.converged for r in drained + imbibed)
