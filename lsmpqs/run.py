@@ -171,7 +171,7 @@ def solver_at_end(run_file, settings=None):
 
     ``settings`` replaces the run's own solver settings (a case resumed with
     its current ones); trapping is the run's own (``RunFile.trapping``), and
-    so is the contact angle (its grain model's).
+    so is the contact angle (``stored_contact_angle``).
     """
     attrs = run_file.attrs
     packing = run_file.packing(-1 if run_file.completed_steps else None)
