@@ -32,8 +32,10 @@ def _tiny_packings():
 
 
 def compile_kernels():
-    """Run a few time steps, a reinitialisation, a trapping check, a curvature sample and the forces in 2D and 3D,
-    at zero contact angle and (the continuation into the grains) at 30 degrees.
+    """Run a few time steps, a reinitialisation, a trapping check, a curvature sample and the forces in 2D and 3D.
+
+    The time steps run at zero contact angle and at 30 degrees, which adds
+    the continuation into the grains (``lsmpqs.levelset.wetting``).
 
     The kernels take the scheme and the dimension as arguments, not as
     types, so one call per dimension compiles every variant.
