@@ -109,8 +109,7 @@ class PQSSolver:
         dx = self.grid.spacing
         self._band = self.settings.band_width * dx
         self._outer = self._band + BUFFER * dx
-        self.psi = mask_level_set(packing, self.grid, reach=max(self._outer, packing.radii.max()))
-        self._pore_volume = self._volume(self.psi)
+        self._mask_grains()
         self.water_lock = np.full(self.grid.shape, -np.inf)
         self.gas_lock = np.full(self.grid.shape, np.inf)
         self.gas_source = None if gas_source is None else np.asarray(gas_source, dtype=float)
@@ -168,16 +167,22 @@ class PQSSolver:
         self._connected_gas = None
         self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
         if self.wetting:
-            self._scratch = np.empty_like(self._phi)
+            self._select_solid()
+
+    def _mask_grains(self):
+        """psi and the pore volume of the current packing, and at a contact angle the grain nodes and their normals."""
+        self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
+        self._pore_volume = self._volume(self.psi)
+        if self.wetting:
             self._psi_padded = self.layout.pad(self.psi)
             self._solid = self.layout.interior_index[self.psi.ravel() > 0]
-            self._select_solid(self._outer)
+            self._normals = solid_normals(self._psi_padded, self._solid, self.layout.strides)
+            self._scratch = np.empty_like(self._psi_padded)
 
-    def _select_solid(self, reach):
-        """The grain nodes within ``reach`` of the interface, whose phi the contact angle sets, and their normals."""
-        flat = self._phi.ravel()
-        self._solid_band = nodes_within(flat, self._solid, reach)
-        self._solid_normals = solid_normals(self._psi_padded, self._solid_band, self.layout.strides)
+    def _select_solid(self):
+        """The grain nodes within the reinitialised reach of the interface, whose phi the contact angle sets."""
+        near = np.abs(self._phi.ravel()[self._solid]) < self._outer
+        self._solid_band, self._solid_normals = self._solid[near], self._normals[near]
         self._continue(INSTALL_CONTINUATIONS)
 
     def _continue(self, iterations, field=None):
@@ -212,8 +217,7 @@ class PQSSolver:
         check_vacated_space(vacated_space)
         old_solid = self.psi >= 0
         self.packing = self.packing.moved(centres)
-        self.psi = mask_level_set(self.packing, self.grid, reach=max(self._outer, self.packing.radii.max()))
-        self._pore_volume = self._volume(self.psi)
+        self._mask_grains()
         self.gas_lock[self.psi > 0] = np.inf
         phi = self.phi
         fill_vacated(phi, old_solid, self.psi, vacated_space)
@@ -315,7 +319,7 @@ class PQSSolver:
         clamp_nodes(flat, region, self._lower.ravel(), self._upper.ravel(), self._outer)
         self._fill_ghosts(phi)
         if self.wetting:
-            self._select_solid(self._outer)
+            self._select_solid()
         for extra in self._buffers[1:]:
             np.copyto(extra, phi)
         band = nodes_within(flat, self.layout.interior_index, self._band) if self.settings.narrow_band \
