@@ -40,15 +40,17 @@ def test_continuation_reproduces_a_plane_meeting_a_flat_wall_at_theta(theta):
     assert np.abs(layout.interior(field) - plane)[near].max() < 0.03 * dx
 
 
-def _entry(theta, radii, schedule_from=0.94):
-    """First percolating C of the two-disk throat on 0.5 % steps of the analytic entry, and that entry."""
+def _staircase(theta, radii, schedule_from):
+    """The two-disk throat drained on 0.5 % steps of its analytic entry until it percolates: (records, entry).
+
+    The spacing is 1 / VOXELS whatever the radii, so the half-gap spans the same nodes.
+    """
     expected = two_disk_critical_curvature(*radii, HALF_GAP, theta)
-    solver = PQSSolver(throat_2d(*radii, half_gap=HALF_GAP), VOXELS, contact_angle=theta)
+    solver = PQSSolver(throat_2d(*radii, half_gap=HALF_GAP), VOXELS * min(radii), contact_angle=theta)
     records = [solver.equilibrate(c) for c in
                curvature_schedule(schedule_from * expected, 1.08 * expected, 0.005 * expected, +1)
                if not (solver.percolated())]
-    assert all(r.converged for r in records)
-    return first_percolating(records), expected
+    return records, expected
 
 
 @pytest.mark.parametrize("theta", [30.0, 60.0])
@@ -57,7 +59,9 @@ def test_two_disk_entry_follows_the_contact_angle(theta, radii):
     # Measured at 16 voxels per radius, 0.5 % steps: -2.5 % to +2.5 % of the analytic entry over
     # theta 0-60 and both pairs; at theta = 0 the same throat enters at +1.5 % (equal) and +2 % (unequal),
     # the solver's own bias (speed_tolerance; docs/physics.md).  3 % is that spread plus one step.
-    entry, expected = _entry(theta, radii)
+    records, expected = _staircase(theta, radii, schedule_from=0.94)
+    assert all(r.converged for r in records)
+    entry = first_percolating(records)
     print(f"theta {theta}, radii {radii}: first percolating C = {entry:.4f}, analytic {expected:.4f} "
           f"({100 * (entry / expected - 1):+.2f} %)")
     assert entry is not None
@@ -90,12 +94,7 @@ def test_between_large_grains_the_entry_is_that_of_a_slit_at_any_angle():
     # (docs/physics.md).  2 %: that bias plus one 0.5 % step.
     entries = {}
     for theta in (0.0, 60.0):
-        radius = 5.0
-        expected = two_disk_critical_curvature(radius, radius, HALF_GAP, theta)
-        solver = PQSSolver(throat_2d(radius, radius, half_gap=HALF_GAP), VOXELS * radius, contact_angle=theta)
-        records = [solver.equilibrate(c) for c in curvature_schedule(0.96 * expected, 1.08 * expected,
-                                                                     0.005 * expected, +1)
-                   if not solver.percolated()]
+        records, expected = _staircase(theta, (5.0, 5.0), schedule_from=0.96)
         entries[theta] = first_percolating(records)
         print(f"theta {theta}: first percolating C = {entries[theta]:.4f}, analytic {expected:.4f}, "
               f"slit {math.cos(math.radians(theta)) / HALF_GAP:.4f}")

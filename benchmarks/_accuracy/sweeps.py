@@ -54,11 +54,24 @@ def warm_up():
             drain(PQSSolver(packing, voxels, settings=settings), curvatures, False)
 
 
+def throat2d_sweep(case, title, quick, values, expected, **options):
+    """The 2D throat's default, finest reference and ``values`` knobs; ``options`` go to ``run_throat``.
+
+    Returns (rows, reference row).
+    """
+    # multiples of 2.5 voxels per radius: the box height 2.4 is a whole number of spacings
+    default = Setting(10 if quick else 15, 0.02, SolverSettings())
+    variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
+
+    def run(setting):
+        return run_throat(case, lambda v: throat_2d(half_gap=HALF_GAP), expected, 0.9, 0.0025, setting, **options)
+
+    return sweep(title, variants, run, replace(default, voxels=20 if quick else 30))
+
+
 def throat2d_rows(quick):
     """The 2D throat's rows: entry against 1/h and forces at 0.9/h against the finest run and the closed form."""
     expected = 1.0 / HALF_GAP
-    # multiples of 2.5 voxels per radius: the box height 2.4 is a whole number of spacings
-    default = Setting(10 if quick else 15, 0.02, SolverSettings())
     values = {"voxels_per_radius": [5, 7.5, 15] if quick else [5, 7.5, 10, 20, 25],
               "scheme": ["eno2"],
               "speed_tolerance": [3e-2, 3e-3] if quick else [1e-1, 3e-2, 3e-3, 1e-3],
@@ -68,15 +81,9 @@ def throat2d_rows(quick):
               "reinit_iterations": [4, 12]}
     if not quick:
         values.update({"runge_kutta": [3], "morphological_start": [False]})
-    variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
     force_at = 0.9 * expected
-
-    def run(setting):
-        return run_throat("throat2d", lambda v: throat_2d(half_gap=HALF_GAP), expected, 0.9, 0.0025, setting,
-                          force_at=force_at, analytic_force=throat_2d_forces(force_at))
-
-    rows, reference = sweep("2D throat, entry 1/h = 5", variants,
-                            run, replace(default, voxels=20 if quick else 30))
+    rows, reference = throat2d_sweep("throat2d", "2D throat, entry 1/h = 5", quick, values, expected,
+                                     force_at=force_at, analytic_force=throat_2d_forces(force_at))
     for row in rows:
         row["force_err"] = relative_rms(row["_forces"], reference["_forces"]) if "_forces" in row else np.nan
     return rows
@@ -89,17 +96,10 @@ def throat2d_angle_rows(quick, theta=30.0):
     speed tolerance only (the forces' closed form there is for theta = 0).
     """
     expected = two_disk_critical_curvature(1.0, 1.0, HALF_GAP, theta)
-    default = Setting(10 if quick else 15, 0.02, SolverSettings())
     values = {"voxels_per_radius": [5, 7.5] if quick else [5, 7.5, 10, 20, 25],
               "speed_tolerance": [3e-3] if quick else [3e-2, 3e-3, 1e-3]}
-    variants = [v for v in knob_variants(default, values) if not (v[0] == "voxels_per_radius" and v[2] == default)]
-
-    def run(setting):
-        return run_throat("throat2d_angle", lambda v: throat_2d(half_gap=HALF_GAP), expected, 0.9, 0.0025, setting,
-                          contact_angle=theta)
-
-    rows, _ = sweep(f"2D throat at theta = {theta:g} degrees, entry {expected:.4f}", variants,
-                    run, replace(default, voxels=20 if quick else 30))
+    rows, _ = throat2d_sweep("throat2d_angle", f"2D throat at theta = {theta:g} degrees, entry {expected:.4f}",
+                             quick, values, expected, contact_angle=theta)
     return rows
 
 
