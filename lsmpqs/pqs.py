@@ -114,6 +114,7 @@ class PQSSolver:
         self.gas_lock = np.full(self.grid.shape, np.inf)
         self.gas_source = None if gas_source is None else np.asarray(gas_source, dtype=float)
         self.reservoirs = Reservoirs(self.grid, self.layout, self.inlet, self.outlet, self.gas_source)
+        self._phi = None  # the padded fields are allocated by the first _install
         phi = np.minimum(self.layout.interior(self.reservoirs.gas), self._outer)
         if initial_gas is not None:
             phi = np.minimum(phi, initial_gas)
@@ -154,18 +155,31 @@ class PQSSolver:
         return self.contact_angle > 0.0
 
     def _install(self, phi):
+        """Take ``phi`` (interior nodes) and the bounds from the current locks.
+
+        The padded fields are written in place, allocated at the first call
+        only: on a 3D grid each is 8 bytes per node, and the locks change
+        many times a step.
+        """
+        if self._phi is None:
+            self._lower, self._upper, self._phi = (np.empty(self.layout.padded_shape) for _ in range(3))
+            self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
         inner = self.layout.interior
         obstacle = -np.inf if self.wetting else self.psi
-        lower = self.layout.pad(np.maximum(np.maximum(obstacle, inner(self.reservoirs.water)), self.water_lock))
-        upper = self.layout.pad(np.minimum(inner(self.reservoirs.gas), self.gas_lock))
-        self.reservoirs.hold_in_ghosts(lower, upper)
-        self._lower, self._upper = lower, upper
+        lower, upper = inner(self._lower), inner(self._upper)
+        np.maximum(obstacle, inner(self.reservoirs.water), out=lower)
+        np.maximum(lower, self.water_lock, out=lower)
+        np.minimum(inner(self.reservoirs.gas), self.gas_lock, out=upper)
+        inner(self._phi)[...] = phi
+        for field in (self._lower, self._upper, self._phi):
+            self.layout.fill_ghosts(field)
+        self.reservoirs.hold_in_ghosts(self._lower, self._upper)
         # the rest test measures the free interface in the pore space: grain nodes count as held
-        self._held_below = self.layout.pad(np.where(self.psi > 0, np.inf, inner(lower))) if self.wetting else lower
-        self._phi = self.layout.pad(phi)
+        self._held_below = self.layout.pad(np.where(self.psi > 0, np.inf, lower)) if self.wetting else self._lower
         self._phases_without_news = None  # see _update_trapping
         self._connected_gas = None
-        self._buffers = [self._phi] + [self._phi.copy() for _ in range(self.settings.runge_kutta - 1)]
+        for extra in self._buffers[1:]:
+            np.copyto(extra, self._phi)
         if self.wetting:
             self._select_solid()
 
@@ -227,8 +241,11 @@ class PQSSolver:
     # --- measurements --------------------------------------------------------------------
     def _volume(self, level_set):
         """Volume where level_set < 0, with sub-voxel fractions and trapezoid face weights."""
-        fraction = np.clip(0.5 - level_set / self.grid.spacing, 0.0, 1.0)
-        return float(np.sum(fraction * self._weights)) * self.grid.voxel_volume
+        fraction = level_set / self.grid.spacing
+        np.subtract(0.5, fraction, out=fraction)
+        np.clip(fraction, 0.0, 1.0, out=fraction)
+        fraction *= self._weights
+        return float(np.sum(fraction)) * self.grid.voxel_volume
 
     @property
     def pore_volume(self):
@@ -257,12 +274,35 @@ class PQSSolver:
         dx = self.grid.spacing
         phi = self._pore_phi()
         width = 1.5 * dx
-        near = np.abs(phi) < width
-        gradient = np.gradient(self._phi, dx)
-        norm = np.sqrt(sum(self.layout.interior(g) ** 2 for g in gradient))
-        delta = np.where(near, (1.0 + np.cos(np.pi * phi / width)) / (2.0 * width), 0.0)
-        free = np.clip((phi - np.maximum(self.layout.interior(self._lower), self.psi)) / dx, 0.0, 1.0)
-        return float(np.sum(delta * norm * free * self._weights)) * self.grid.voxel_volume
+        # delta * |grad phi| * free * weights, computed in place (the 3D grids are large)
+        integrand = np.multiply(np.pi, phi)
+        integrand /= width
+        np.cos(integrand, out=integrand)
+        integrand += 1.0
+        integrand /= 2.0 * width
+        integrand[np.abs(phi) >= width] = 0.0
+        integrand *= self._gradient_norm()
+        free = np.maximum(self.layout.interior(self._lower), self.psi)
+        np.subtract(phi, free, out=free)
+        free /= dx
+        np.clip(free, 0.0, 1.0, out=free)
+        integrand *= free
+        integrand *= self._weights
+        return float(np.sum(integrand)) * self.grid.voxel_volume
+
+    def _gradient_norm(self):
+        """|grad phi| at the interior nodes by central differences, one axis' temporary at a time."""
+        inner = self.layout.inner
+        norm = None
+        for axis in range(self.grid.dim):
+            ahead, behind = list(inner), list(inner)
+            ahead[axis] = slice(inner[axis].start + 1, inner[axis].stop + 1)
+            behind[axis] = slice(inner[axis].start - 1, inner[axis].stop - 1)
+            slope = self._phi[tuple(ahead)] - self._phi[tuple(behind)]
+            slope /= 2.0 * self.grid.spacing
+            np.square(slope, out=slope)
+            norm = slope if norm is None else np.add(norm, slope, out=norm)
+        return np.sqrt(norm, out=norm)
 
     def free_interface_curvature(self, clearance):
         """Curvature of the free interface, sampled at the nodes next to it farther than ``clearance`` from grains.
@@ -306,7 +346,7 @@ class PQSSolver:
         distance = np.empty(region.shape[0])
         strides = self.layout.strides
         subcell_distances(phi0, region, strides, near, distance)
-        spare = np.empty_like(phi)
+        spare = self._buffers[1]  # the Runge-Kutta scratch field, refilled from phi below
         np.copyto(spare, phi)
         source, out = phi, spare
         for _ in range(self.settings.reinit_iterations):
@@ -363,7 +403,10 @@ class PQSSolver:
         if balls is None:
             return
         phi = self.layout.interior(self._phi)
-        phi[...] = np.maximum(np.minimum(phi, np.maximum(balls, -self._outer)), self.layout.interior(self._lower))
+        # max(min(phi, max(balls, -outer)), lower), in the balls' array: no full-grid temporaries
+        np.maximum(balls, -self._outer, out=balls)
+        np.minimum(phi, balls, out=balls)
+        np.maximum(balls, self.layout.interior(self._lower), out=phi)
         self._fill_ghosts(self._phi)
         self._continue(INSTALL_CONTINUATIONS)
 

@@ -12,6 +12,7 @@ from lsmpqs.geometry import mask_level_set
 from lsmpqs.levelset import (PaddedLayout, cfl_time_step, curvature_at, interface_displacement, pqs_stage,
                              reinitialise_step, subcell_distances)
 from lsmpqs.levelset.stencils import ENO2, WENO5
+from lsmpqs.morphology import distance_to_zeros
 
 
 def _sphere_field(dim, n=33, radius=0.6):
@@ -83,6 +84,16 @@ def test_circle_grows_and_shrinks_at_its_curvature(scheme):
         radius = grid.spacing * (crossing - 1 + centre[crossing - 1] / (centre[crossing - 1] - centre[crossing]))
         expected = 0.6 + (curvature - 1 / 0.6) * steps * dt
         assert abs(radius - expected) < 0.1 * grid.spacing, (curvature, radius, expected)
+
+
+@pytest.mark.parametrize("shape", [(40, 53), (21, 30, 17)])
+def test_distance_to_zeros_is_scipys_distance_transform_bit_for_bit(shape):
+    # the morphological start's distances; computed from scipy's feature transform to save its temporaries
+    from scipy import ndimage
+    rng = np.random.default_rng(3)
+    for empty_fraction in (0.01, 0.3, 0.95):
+        mask = rng.random(shape) >= empty_fraction
+        assert np.array_equal(distance_to_zeros(mask, 0.0731), ndimage.distance_transform_edt(mask, sampling=0.0731))
 
 
 def test_reinitialisation_restores_distance_and_keeps_the_interface():
