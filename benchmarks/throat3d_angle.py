@@ -22,7 +22,6 @@ throat3d_angle.png.
 import os
 import sys
 import time
-import warnings
 
 import numpy as np
 
@@ -63,9 +62,7 @@ def entry_bracket(gap, voxels, theta):
     if msp is None:
         return None, None, None, 0.0
     started = time.process_time()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")   # the grid's warning about the touching-distance gaps of the cell
-        solver = PQSSolver(three_sphere_throat(1.0, gap, voxels), voxels, contact_angle=theta)
+    solver = PQSSolver(three_sphere_throat(1.0, gap, voxels), voxels, contact_angle=theta)
     dry = None
     for multiple in MULTIPLES:
         record = solver.equilibrate(multiple * msp)
