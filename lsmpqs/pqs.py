@@ -164,6 +164,8 @@ class PQSSolver:
         if self._phi is None:
             self._lower, self._upper, self._phi = (np.empty(self.layout.padded_shape) for _ in range(3))
             self._buffers = [self._phi] + [np.empty_like(self._phi) for _ in range(self.settings.runge_kutta - 1)]
+            # the rest test measures the free interface in the pore space: at an angle grain nodes count as held
+            self._held_below = np.empty_like(self._phi) if self.wetting else self._lower
         inner = self.layout.interior
         obstacle = -np.inf if self.wetting else self.psi
         lower, upper = inner(self._lower), inner(self._upper)
@@ -174,8 +176,11 @@ class PQSSolver:
         for field in (self._lower, self._upper, self._phi):
             self.layout.fill_ghosts(field)
         self.reservoirs.hold_in_ghosts(self._lower, self._upper)
-        # the rest test measures the free interface in the pore space: grain nodes count as held
-        self._held_below = self.layout.pad(np.where(self.psi > 0, np.inf, lower)) if self.wetting else self._lower
+        if self.wetting:
+            held = inner(self._held_below)
+            np.copyto(held, lower)
+            held[self.psi > 0] = np.inf
+            self.layout.fill_ghosts(self._held_below)
         self._phases_without_news = None  # see _update_trapping
         self._connected_gas = None
         for extra in self._buffers[1:]:
