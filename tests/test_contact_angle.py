@@ -6,8 +6,11 @@ import pytest
 
 from lsmpqs import PQSSolver, curvature_schedule
 from lsmpqs.cli import main
+from lsmpqs.grid import Grid
 from lsmpqs.levelset import PaddedLayout, continue_into_solid, solid_normals
+from lsmpqs.packing import Packing
 from lsmpqs.scene import Scene, SceneError
+from lsmpqs.settings import SolverSettings
 from lsmpqs.throats import throat_2d, two_disk_critical_curvature
 
 from geometries import first_percolating
@@ -100,6 +103,71 @@ def test_between_large_grains_the_entry_is_that_of_a_slit_at_any_angle():
               f"slit {math.cos(math.radians(theta)) / HALF_GAP:.4f}")
         assert abs(entries[theta] / expected - 1) <= 0.02
     assert entries[60.0] < 0.6 * entries[0.0]
+
+
+def _flat_interface_at_rest(theta, voxels, start):
+    """A flat interface x = ``start`` across a slit between two walls of disks, brought to rest at C = 0.
+
+    Each wall is a row of disks of radius 1 on a mirror plane (y = 0 and y = 6), 0.4 apart (4 spacings at
+    10 voxels per radius), so the slit is 4 radii wide.  The interface crosses the walls on the disks at
+    x = 0, which it meets at theta where x = -cos(theta): a straight interface is then at rest at C = 0.
+    The stricter speed tolerance: the contact line relaxes by diffusion across the slit, and the default
+    stops it while it still creeps (up to a spacing short at 20 voxels per radius).
+    Returns the interface's mean x over the rows clear of the walls, their spread (spacings), the solver.
+    """
+    walls = [[x, y] for y in (0.0, 6.0) for x in 2.4 * np.arange(-1, 2)]
+    packing = Packing(np.array(walls), np.ones(len(walls)), np.array([[-3.6, 0.0], [3.6, 6.0]]))
+    grid = Grid.for_box(packing.box, 1.0 / voxels)
+    gas = np.broadcast_to((grid.axis_coordinates(0) - start)[:, None], grid.shape)
+    solver = PQSSolver(packing, voxels, contact_angle=theta, initial_gas=gas,
+                       settings=SolverSettings(speed_tolerance=1e-3))
+    assert solver.equilibrate(0.0).converged
+    return (*_crossing(solver), solver)
+
+
+def _crossing(solver):
+    """Mean x of the zero crossing over the rows 1.5 radii or more from the walls, and its spread in spacings."""
+    phi, dx = solver.phi, solver.grid.spacing
+    x_nodes, y_nodes = (solver.grid.axis_coordinates(axis) for axis in (0, 1))
+    rows = phi[:, (y_nodes > 1.5) & (y_nodes < 4.5)]
+    k = np.argmax((rows[:-1] < 0) & (rows[1:] >= 0), axis=0)        # the first gas-to-water node in each row
+    left, right = np.take_along_axis(rows, k[None], 0)[0], np.take_along_axis(rows, k[None] + 1, 0)[0]
+    crossings = x_nodes[k] - left * dx / (right - left)
+    return crossings.mean(), (crossings.max() - crossings.min()) / dx
+
+
+@pytest.mark.parametrize("theta, other", [(30.0, 60.0), (60.0, 30.0)])
+def test_a_flat_interface_between_walls_of_grains_rests_where_it_meets_them_at_theta(theta, other):
+    # The slit's interface rests flat at C = 0, at the place where it meets the grains at theta, reached
+    # from either side, and stays there.  Measured at 10 voxels per radius: 0.50 spacings past -cos(theta)
+    # at 30 degrees and 0.16 at 60 (towards 90 degrees: the contact line's lag, docs/physics.md), from
+    # either side within 0.01; at 20 voxels per radius 0.18 and 0.09 spacings, so 0.009 and 0.005 radii
+    # against 0.050 and 0.016; flat within 0.025 spacings.  At 30 degrees one degree more than theta
+    # moves the rest by 0.09 spacings at 10 voxels per radius, so 0.6 spacings is theta within about a
+    # degree beyond the measured lag; 0.05 spacings of spread or of difference between the two starts is
+    # twice what was measured.
+    analytic = -math.cos(math.radians(theta))
+    rest, spread, solver = _flat_interface_at_rest(theta, 10, analytic)
+    dx = solver.grid.spacing
+    from_other_side, spread_other, _ = _flat_interface_at_rest(theta, 10, -math.cos(math.radians(other)))
+    finer, spread_finer, _ = _flat_interface_at_rest(theta, 20, analytic)
+    print(f"theta {theta}: rests at x = {rest:+.4f} ({(rest - analytic) / dx:+.3f} spacings past "
+          f"{analytic:+.4f}), from the other side {from_other_side:+.4f}; at 20 voxels per radius "
+          f"{finer:+.4f}; spreads {spread:.3f}, {spread_other:.3f}, {spread_finer:.3f} spacings")
+    assert max(spread, spread_other, spread_finer) < 0.05
+    assert abs(from_other_side - rest) < 0.05 * dx
+    assert 0.0 <= rest - analytic < 0.6 * dx
+    assert abs(finer - analytic) < 0.5 * abs(rest - analytic)
+    assert solver.equilibrate(0.0).converged
+    assert abs(_crossing(solver)[0] - rest) < 0.02 * dx      # no motion along the grains once at rest
+
+
+def test_at_zero_angle_a_flat_interface_between_walls_of_grains_comes_to_rest_along_them():
+    # The obstacle: at theta = 0 the interface rests tangent to the grains, at x = -1, and flat.  Measured
+    # 0.03 spacings short of it from x = -0.8 at 10 voxels per radius.
+    rest, spread, solver = _flat_interface_at_rest(0.0, 10, -0.8)
+    print(f"theta 0: rests at x = {rest:+.4f}, spread {spread:.3f} spacings")
+    assert abs(rest + 1.0) < 0.05 * solver.grid.spacing and spread < 0.05
 
 
 @pytest.mark.parametrize("theta", [-1.0, 90.0, 120.0, float("nan")])
