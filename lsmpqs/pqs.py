@@ -30,7 +30,7 @@ import warnings
 
 import numpy as np
 from . import trapping
-from .connectivity import face_slice, parse_face, percolates
+from .connectivity import ConnectedPart, face_mask, face_slice, parse_face, percolates
 from .geometry import mask_level_set
 from .grid import Grid
 from .morphology import sphere_invasion
@@ -114,6 +114,8 @@ class PQSSolver:
         self.gas_lock = np.full(self.grid.shape, np.inf)
         self.gas_source = None if gas_source is None else np.asarray(gas_source, dtype=float)
         self.reservoirs = Reservoirs(self.grid, self.layout, self.inlet, self.outlet, self.gas_source)
+        self._water_part = ConnectedPart(face_mask(self.grid.shape, self.outlet), full_connectivity=True)
+        self._gas_part = ConnectedPart(self.source_nodes(), full_connectivity=False)
         self._phi = None  # the padded fields are allocated by the first _install
         phi = np.minimum(self.layout.interior(self.reservoirs.gas), self._outer)
         if initial_gas is not None:
@@ -182,7 +184,6 @@ class PQSSolver:
             held[self.psi > 0] = np.inf
             self.layout.fill_ghosts(self._held_below)
         self._phases_without_news = None  # see _update_trapping
-        self._connected_gas = None
         for extra in self._buffers[1:]:
             np.copyto(extra, self._phi)
         if self.wetting:
@@ -376,24 +377,21 @@ class PQSSolver:
     def _update_trapping(self):
         """Lock water cut off from the outlet and gas cut off from the source; True if anything new.
 
-        The labelling is skipped, with the same answer, when the phases
-        (the signs of phi) are node for node those of the last check that
-        found nothing new and nothing was installed since: the same
-        phases, grains and locks have the same connected parts.  The gas
-        alone is not labelled while it only grows from the gas the last
-        labelling found connected (``trapping.gas_stays_connected``).
+        The check is skipped, with the same answer, when the phases (the
+        signs of phi) are node for node those of the last check that found
+        nothing new and nothing was installed since: the same phases,
+        grains and locks have the same connected parts.  Otherwise the
+        connected parts are followed from the last check where the phases
+        changed (``connectivity.ConnectedPart``), labelling the grid only
+        where that cannot tell.
         """
         phi = self._pore_phi()
         phases = (phi < 0, phi > 0)
         if self._phases_without_news is not None and all(
                 np.array_equal(a, b) for a, b in zip(phases, self._phases_without_news)):
             return False
-        label_gas = self._connected_gas is None or not trapping.gas_stays_connected(
-            phases[0], self._connected_gas, self.gas_lock)
-        new_water, new_gas = trapping.newly_trapped(phases, self.psi, self.outlet, self.source_nodes(),
-                                                    self.water_lock, self.gas_lock, label_gas)
-        if not new_gas.any():
-            self._connected_gas = phases[0]
+        new_water, new_gas = trapping.newly_trapped(phases, self.psi, self._water_part, self._gas_part,
+                                                    self.water_lock, self.gas_lock)
         if not (new_water.any() or new_gas.any()):
             self._phases_without_news = phases
             return False

@@ -125,84 +125,113 @@ def test_trapping_keeps_the_saturation_higher():
     assert sw_trapped >= sw_free + 0.5 * share
 
 
-@pytest.mark.parametrize("labelling", ["water_connected_to_outlet", "gas_connected_to_inlet"])
-def test_trapping_checks_skipped_give_the_same_run(monkeypatch, labelling):
-    """The labellings skipped by PQSSolver._update_trapping change nothing.
+def test_trapping_checks_followed_and_skipped_give_the_same_run(monkeypatch):
+    """What PQSSolver._update_trapping saves changes nothing.
 
-    Both are skipped when the phases are those of the last check without
-    news, the gas's also while it only grows from connected gas.  Over a
-    drainage into the pocket and an imbibition back (where the gas
-    retreats and must be labelled), bit for bit the same fields, locks and
-    records as a run that labels both at every check; and each labelling
-    is skipped (fewer calls), or this test could not fail.
+    A check is skipped when the phases are those of the last check without
+    news; otherwise the connected parts are followed from the last check
+    (connectivity.ConnectedPart).  Over a drainage into the pocket and an
+    imbibition back (where the gas retreats), bit for bit the same fields,
+    locks and records as a run that labels both phases at every check; and
+    fewer labellings, or this test could not fail.
     """
-    import lsmpqs.trapping
+    import lsmpqs.connectivity
 
     calls = {"count": 0}
-    label = getattr(lsmpqs.trapping, labelling)
+    label = lsmpqs.connectivity.connected_to
 
-    def counted(*args):
+    def counted(*args, **kwargs):
         calls["count"] += 1
-        return label(*args)
+        return label(*args, **kwargs)
 
-    monkeypatch.setattr(lsmpqs.trapping, labelling, counted)
+    monkeypatch.setattr(lsmpqs.connectivity, "connected_to", counted)
     results = {}
-    for skipping in (True, False):
+    for saving in (True, False):
         calls["count"] = 0
         solver, _ = make_solver(trapping=True)
-        if not skipping:
-            solver._update_trapping = _without_skip(solver)
+        if not saving:
+            solver._update_trapping = _labelling_every_check(solver)
         records = [solver.equilibrate(c) for c in SCHEDULE[:7] + IMBIBITION]
-        results[skipping] = (solver.state(), [(r.water_saturation, r.time_steps) for r in records], calls["count"])
+        results[saving] = (solver.state(), [(r.water_saturation, r.time_steps) for r in records], calls["count"])
     (state, records, labelled), (state_all, records_all, labelled_all) = results[True], results[False]
     for name in state:
         assert np.array_equal(state[name], state_all[name]), name
     assert records == records_all
-    print(f"\n{labelling}: {labelled} calls with the skips, {labelled_all} without")
-    assert labelled < labelled_all
+    print(f"\n{labelled} labellings with the savings, {labelled_all} without")
+    assert labelled < labelled_all / 2
 
 
-def _without_skip(solver):
+def _labelling_every_check(solver):
     update = solver._update_trapping
 
     def every_time():
         solver._phases_without_news = None
-        solver._connected_gas = None
+        for part in (solver._water_part, solver._gas_part):
+            part._phase = None          # nothing to follow from: the part is labelled
         return update()
     return every_time
 
 
-def test_gas_is_known_connected_only_when_it_grew_from_unlocked_connected_gas():
-    """gas_stays_connected: True only for growth by face neighbours of unlocked gas, else a labelling decides."""
-    from lsmpqs.trapping import gas_stays_connected
+def test_a_followed_connected_part_is_the_labelled_one():
+    """ConnectedPart.update gives connected_to's answer node for node, following where it can.
 
-    labelled = np.zeros((6, 7), dtype=bool)
-    labelled[:, :2] = True                 # connected gas along the inlet face x-
-    unlocked = np.full(labelled.shape, np.inf)
-    grown = labelled.copy()
-    grown[2, 2] = grown[3, 2] = grown[5, 2] = True
-    assert gas_stays_connected(labelled, labelled, unlocked)
-    assert gas_stays_connected(grown, labelled, unlocked)
-    retreated = grown.copy()
-    retreated[0, 1] = False
-    assert not gas_stays_connected(retreated, labelled, unlocked)
-    apart = grown.copy()
-    apart[2, 4] = True                     # no face neighbour in the connected gas
-    assert not gas_stays_connected(apart, labelled, unlocked)
-    chained = grown.copy()
-    chained[2, 3] = True                   # touches only gas added since: only a labelling can tell
-    assert not gas_stays_connected(chained, labelled, unlocked)
-    locked = unlocked.copy()
-    locked[2, 1] = -1.0                    # (2, 2) touches only locked gas
-    assert not gas_stays_connected(grown, labelled, locked)
-    wrapped = labelled.copy()
-    wrapped[2, 6] = True                   # next to (3, 0) in flat order only, across the array's edge
-    assert not gas_stays_connected(wrapped, labelled, unlocked)
+    Blobs drifting through the grid in 2D and 3D, faces and full
+    connectivity, against a labelling at every step; and the cases that
+    need care: a ring cut at one node stays connected the other way round,
+    a bridge cut is a split, a seed dropped, nodes joining through one
+    another, neighbours in flat order across the array's edge.
+    """
+    from lsmpqs.connectivity import ConnectedPart, connected_to
+
+    rng = np.random.default_rng(7)
+    for shape in ((40, 31), (17, 23, 19)):
+        for full in (False, True):
+            seeds = np.zeros(shape, dtype=bool)
+            seeds[0] = True
+            field = ndimage.gaussian_filter(rng.standard_normal(shape), 1.5)
+            part = ConnectedPart(seeds, full)
+            for _ in range(150):
+                field += 0.02 * ndimage.gaussian_filter(rng.standard_normal(shape), 2.0)
+                phase = field > 0.05
+                assert np.array_equal(part.update(phase), connected_to(phase, seeds, full))
+            assert part.labellings < 150
+
+    seeds = np.zeros((9, 9), dtype=bool)
+    seeds[0] = True
+    ring = np.zeros((9, 9), dtype=bool)
+    ring[0] = ring[:, 0] = ring[:, 8] = ring[8] = True        # a square ring through the seed row
+    stem = seeds.copy()
+    stem[1:8, 4] = True                                        # a stem down from the seed row
+    cases = {
+        "ring cut at one node": (ring, _without(ring, (8, 4))),
+        "bridge cut": (stem, _without(stem, (3, 4))),
+        "seed dropped": (ring, _without(ring, (0, 4))),
+        "joining through one another": (seeds, seeds | _nodes((9, 9), (1, 3), (2, 3), (3, 3), (3, 4))),
+        "across the array's edge": (seeds, seeds | _nodes((9, 9), (2, 8), (3, 0))),
+    }
+    for name, (before, after) in cases.items():
+        for full in (False, True):
+            part = ConnectedPart(seeds, full)
+            part.update(before)
+            assert np.array_equal(part.update(after), connected_to(after, seeds, full)), (name, full)
+
+
+def _without(mask, node):
+    out = mask.copy()
+    out[node] = False
+    return out
+
+
+def _nodes(shape, *nodes):
+    out = np.zeros(shape, dtype=bool)
+    for node in nodes:
+        out[node] = True
+    return out
 
 
 def test_dilation_and_connectivity_are_scipys_reference_operations():
-    # dilate is d one-dimensional maximum filters and connected_to a table lookup by label; both must
-    # give node for node what a binary dilation by the 3^d cube and np.isin on the labels give
+    # dilate is three one-node passes and connected_to a table lookup by label; both must give node
+    # for node what a binary dilation by the 3^d cube and np.isin on the labels give
     from lsmpqs.connectivity import connected_to, dilate
 
     rng = np.random.default_rng(5)
