@@ -255,13 +255,15 @@ def _dilate(a):
     for i in prange(nx):
         for j in range(ny):
             for k in range(nz):
-                b[i, j, k] = a[i, j, k] or (k > 0 and a[i, j, k - 1]) or (k < nz - 1 and a[i, j, k + 1])
+                b[i, j, k] = a[i, j, max(k - 1, 0)] | a[i, j, k] | a[i, j, min(k + 1, nz - 1)]
     for i in prange(nx):
         for j in range(ny):
+            below, above = max(j - 1, 0), min(j + 1, ny - 1)
             for k in range(nz):
-                c[i, j, k] = b[i, j, k] or (j > 0 and b[i, j - 1, k]) or (j < ny - 1 and b[i, j + 1, k])
+                c[i, j, k] = b[i, below, k] | b[i, j, k] | b[i, above, k]
     for i in prange(nx):
+        below, above = max(i - 1, 0), min(i + 1, nx - 1)
         for j in range(ny):
             for k in range(nz):
-                b[i, j, k] = c[i, j, k] or (i > 0 and c[i - 1, j, k]) or (i < nx - 1 and c[i + 1, j, k])
+                b[i, j, k] = c[below, j, k] | c[i, j, k] | c[above, j, k]
     return b
