@@ -63,13 +63,14 @@ class ConnectedPart:
 
     - a node that joined the phase and touches the connected part is added,
       with every node of the phase it reaches;
-    - a node that left the phase is dropped from the part when its
-      neighbours in the part stay connected to one another within its 3^d
-      cube, so that every path through it has a way round.
+    - a node that left the phase is dropped from the part when a short
+      search finds its neighbours in the part connected to one another
+      without it, so that every path through it has a way round.
 
-    Where a node cannot be dropped so (its neighbours meet only by a longer
-    path, or it is a seed), or when more than ``1 / RELABEL_FRACTION`` of the
-    grid changed, the phase is labelled as before.
+    Where a node cannot be dropped so (the search ends first: a split, or a
+    long way round; or the node is a seed), or when more than
+    ``1 / RELABEL_FRACTION`` of the grid changed, the phase is labelled as
+    before.
 
     Parameters
     ----------
