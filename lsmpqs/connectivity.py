@@ -113,13 +113,12 @@ def _follow(part, phase, seeds, joined, left, shape, full):
 
     On False ``part`` is left half-updated: the caller labels the phase.
     """
-    queue = np.empty(phase.size, dtype=np.int64)
+    queue = np.empty(4 * joined.size + DETOUR_NODES + 32, dtype=np.int64)
     tail = 0
     for q in joined:
         if part[q] == 0 and (seeds[q] or _touches(part, q, shape, full)):
             part[q] = 1
-            queue[tail] = q
-            tail += 1
+            queue, tail = _push(queue, tail, q)
     head = 0
     while head < tail:                      # everything of the phase the added nodes reach
         p = queue[head]
@@ -127,23 +126,31 @@ def _follow(part, phase, seeds, joined, left, shape, full):
         for r in _neighbours(p, shape, full):
             if r >= 0 and phase[r] and part[r] == 0:
                 part[r] = 1
-                queue[tail] = r
-                tail += 1
-    seen = np.zeros(part.size, dtype=np.bool_)
+                queue, tail = _push(queue, tail, r)
     budget = part.size // DETOUR_BUDGET_FRACTION
     for p in left:
         if seeds[p]:
             return False
-        visited = _detour(part, p, shape, full, seen, queue, min(budget, DETOUR_NODES))
+        visited = _detour(part, p, shape, full, queue, min(budget, DETOUR_NODES))
         if visited < 0:
             return False
         budget -= visited
-        part[p] = 0
     return True
 
 
 DETOUR_NODES = 2048           # nodes a search for a way round one dropped node may visit
 DETOUR_BUDGET_FRACTION = 4    # ... and all the searches of one update, as a fraction of the grid
+
+
+@njit(cache=True)
+def _push(queue, tail, node):
+    """Append ``node`` to the queue, doubling it when full; (queue, new tail)."""
+    if tail == queue.size:
+        grown = np.empty(2 * queue.size, dtype=queue.dtype)
+        grown[:tail] = queue
+        queue = grown
+    queue[tail] = node
+    return queue, tail + 1
 
 
 @njit(cache=True)
@@ -176,13 +183,16 @@ def _touches(part, q, shape, full):
 
 
 @njit(cache=True)
-def _detour(part, p, shape, full, seen, queue, limit):
-    """Nodes visited finding the part's neighbours of p connected to one another without p; -1 if not found.
+def _detour(part, p, shape, full, queue, limit):
+    """Drop node p from the part if its neighbours there stay connected without it: nodes visited, or -1.
 
     A breadth-first search from one neighbour through the part, p excluded,
     until every other neighbour is reached, or ``limit`` nodes are visited
-    (then -1: a labelling decides).  ``seen`` is all False on entry and exit.
+    (then -1: a labelling decides).  The nodes visited are marked 2 in
+    ``part`` while it runs and put back to 1.  ``queue`` holds at least
+    ``limit`` + 26 nodes.
     """
+    part[p] = 0
     targets = 0
     first = -1
     for r in _neighbours(p, shape, full):
@@ -192,24 +202,22 @@ def _detour(part, p, shape, full, seen, queue, limit):
                 first = r
     if targets <= 1:
         return 0
-    seen[p] = True
-    seen[first] = True
+    part[first] = 2
     queue[0] = first
     head, tail, found = 0, 1, 1
     while head < tail and found < targets and tail < limit:
         for r in _neighbours(queue[head], shape, full):
-            if r >= 0 and part[r] and not seen[r]:
-                seen[r] = True
+            if r >= 0 and part[r] == 1:
+                part[r] = 2
                 queue[tail] = r
                 tail += 1
         head += 1
         found = 0
         for r in _neighbours(p, shape, full):
-            if r >= 0 and seen[r] and r != p:
+            if r >= 0 and part[r] == 2:
                 found += 1
-    seen[p] = False
     for k in range(tail):
-        seen[queue[k]] = False
+        part[queue[k]] = 1
     return tail if found == targets else -1
 
 
