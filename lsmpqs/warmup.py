@@ -16,6 +16,7 @@ import warnings
 
 import numpy as np
 
+from .connectivity import ConnectedPart
 from .forces import grain_forces
 from .packing import Packing
 from .pqs import PQSSolver
@@ -52,7 +53,20 @@ def compile_kernels():
             solver.free_interface_curvature(clearance=0.0)
             grain_forces(solver.phi, solver.grid, solver.packing, pc=2.0, gamma=1.0)
             PQSSolver(packing, 4, settings=settings, contact_angle=30.0).equilibrate(2.0)
+    _follow_a_connected_part()
     return time.perf_counter() - started
+
+
+def _follow_a_connected_part():
+    """Two trapping checks' worth of ``ConnectedPart``, the second followed from the first: its kernels compiled."""
+    phase = np.zeros((8, 8, 8), dtype=bool)
+    phase[:3] = True
+    seeds = np.zeros_like(phase)
+    seeds[0] = True
+    part = ConnectedPart(seeds, full_connectivity=True)
+    part.update(phase)
+    phase[3, 4, 4], phase[2, 2, 2] = True, False
+    part.update(phase)
 
 
 if __name__ == "__main__":
