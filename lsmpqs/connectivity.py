@@ -193,9 +193,10 @@ def _detour(part, p, shape, full, queue, limit):
     ``limit`` + 26 nodes.
     """
     part[p] = 0
+    around = _neighbours(p, shape, full)
     targets = 0
     first = -1
-    for r in _neighbours(p, shape, full):
+    for r in around:
         if r >= 0 and part[r]:
             targets += 1
             if first < 0:
@@ -213,7 +214,7 @@ def _detour(part, p, shape, full, queue, limit):
                 tail += 1
         head += 1
         found = 0
-        for r in _neighbours(p, shape, full):
+        for r in around:
             if r >= 0 and part[r] == 2:
                 found += 1
     for k in range(tail):
