@@ -11,6 +11,7 @@ from lsmpqs import Grid, Packing
 from lsmpqs.geometry import mask_level_set
 from lsmpqs.levelset import (PaddedLayout, cfl_time_step, curvature_at, interface_displacement, pqs_stage,
                              reinitialise_step, subcell_distances)
+from lsmpqs.levelset.band import nodes_within
 from lsmpqs.levelset.stencils import ENO2, WENO5
 from lsmpqs.morphology import distance_to_zeros
 
@@ -116,6 +117,42 @@ def test_reinitialisation_restores_distance_and_keeps_the_interface():
     moved = interface_displacement(distorted.ravel(), phi.ravel(), nodes, layout.strides,
                                    np.full(phi.size, -np.inf), np.full(phi.size, np.inf), grid.spacing)
     assert moved < 0.02
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("scheme", [ENO2, WENO5])
+def test_kernels_in_runs_give_each_node_its_own_value_bit_for_bit(dim, scheme):
+    # pqs_stage and reinitialise_step take their nodes in runs of consecutive flat indices, one
+    # axis at a time, so that LLVM vectorises WENO5; a node must get the same bits as when it is
+    # the only node: runs broken by gaps in the band, by the blocks' ends and, in reinitialisation,
+    # by a change of the upwind side (the sign of phi0)
+    grid, layout, phi = _sphere_field(dim, n=15 if dim == 3 else 41)
+    rng = np.random.default_rng(5)
+    noisy = (phi + 0.05 * grid.spacing * rng.standard_normal(phi.shape)).ravel()
+    band = nodes_within(noisy, layout.interior_index, 3 * grid.spacing)
+    band = band[rng.random(band.size) > 0.1]  # gaps inside the runs
+    near, distance = np.empty(band.size, dtype=np.bool_), np.empty(band.size)
+    subcell_distances(noisy, band, layout.strides, near, distance)
+    low, high = np.full(noisy.size, -np.inf), np.full(noisy.size, np.inf)
+
+    def stage(nodes, out, curvature):
+        pqs_stage(noisy, noisy, out, 0.5, nodes, layout.strides, grid.spacing, 1e-4, curvature, scheme, low, high)
+
+    def reinitialise(nodes, out, j):
+        reinitialise_step(noisy, out, noisy, nodes, near[j], distance[j], layout.strides, grid.spacing,
+                          0.3 * grid.spacing, scheme)
+
+    for curvature in (2.0, -2.0):
+        together, alone = noisy.copy(), noisy.copy()
+        stage(band, together, curvature)
+        for j in range(band.size):
+            stage(band[j:j + 1], alone, curvature)
+        assert np.array_equal(together, alone) and not np.array_equal(together, noisy), curvature
+    together, alone = noisy.copy(), noisy.copy()
+    reinitialise(band, together, slice(None))
+    for j in range(band.size):
+        reinitialise(band[j:j + 1], alone, slice(j, j + 1))
+    assert np.array_equal(together, alone) and not np.array_equal(together, noisy)
 
 
 def test_parallel_kernels_give_the_same_bits_on_any_number_of_threads():

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .stencils import curvature_and_gradient, godunov_term, one_sided_differences
+from .stencils import curvature_and_gradient, upwind_squares
 
 # (weight of the step's starting field) for each stage of SSP Runge-Kutta
 RUNGE_KUTTA_STAGES = {2: (0.0, 0.5), 3: (0.0, 0.75, 1.0 / 3.0)}
@@ -45,15 +45,14 @@ def pqs_stage(source, base, out, alpha, band, strides, spacing, dt, curvature, s
     expanding = curvature > 0.0
     count = band.shape[0]
     for block in prange((count + BLOCK - 1) // BLOCK):
-        for j in range(block * BLOCK, min(count, (block + 1) * BLOCK)):
+        first, stop = block * BLOCK, min(count, (block + 1) * BLOCK)
+        upwind_sq = np.empty(stop - first)
+        upwind_squares(source, band, first, stop, strides, scheme, expanding, None, upwind_sq)
+        for j in range(first, stop):
             p = band[j]
-            upwind_sq = 0.0
-            for k in range(strides.shape[0]):
-                backward, forward = one_sided_differences(source, p, strides[k], scheme)
-                upwind_sq += godunov_term(backward, forward, expanding)
             kappa, norm = curvature_and_gradient(source, p, strides)
             kappa = min(max(kappa, -1.0), 1.0) * inv_dx
-            rate = (-curvature * math.sqrt(upwind_sq) + kappa * norm) * inv_dx
+            rate = (-curvature * math.sqrt(upwind_sq[j - first]) + kappa * norm) * inv_dx
             value = alpha * base[p] + (1.0 - alpha) * (source[p] + dt * rate)
             out[p] = max(min(value, upper[p]), lower[p])
 

@@ -7,10 +7,11 @@ to second order.
 """
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from .advance import BLOCK
-from .stencils import godunov_term, one_sided_differences
+from .stencils import upwind_squares
 
 
 @njit(cache=True)
@@ -44,16 +45,15 @@ def reinitialise_step(source, out, phi0, nodes, near, distance, strides, spacing
     inv_dx = 1.0 / spacing
     count = nodes.shape[0]
     for block in prange((count + BLOCK - 1) // BLOCK):
-        for j in range(block * BLOCK, min(count, (block + 1) * BLOCK)):
+        first, stop = block * BLOCK, min(count, (block + 1) * BLOCK)
+        norm_sq = np.empty(stop - first)
+        upwind_squares(source, nodes, first, stop, strides, scheme, False, phi0, norm_sq)
+        for j in range(first, stop):
             p = nodes[j]
             value = source[p]
             sign = 1.0 if phi0[p] > 0.0 else (-1.0 if phi0[p] < 0.0 else 0.0)
             if near[j]:
                 rate = -(sign * abs(value) * inv_dx - distance[j])
             else:
-                norm_sq = 0.0
-                for k in range(strides.shape[0]):
-                    backward, forward = one_sided_differences(source, p, strides[k], scheme)
-                    norm_sq += godunov_term(backward, forward, sign > 0.0)
-                rate = -sign * (math.sqrt(norm_sq) * inv_dx - 1.0)
+                rate = -sign * (math.sqrt(norm_sq[j - first]) * inv_dx - 1.0)
             out[p] = value + dtau * rate

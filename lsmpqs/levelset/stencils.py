@@ -6,6 +6,7 @@ spacing; callers scale by ``1 / spacing``.
 """
 import math
 
+import numpy as np
 from numba import njit
 
 ENO2 = 2
@@ -37,18 +38,20 @@ def _smaller(a, b):
 @njit(cache=True, inline="always")
 def one_sided_differences(phi, p, s, scheme):
     """Backward and forward differences (D-, D+) at ``p`` along one axis, ENO2 or WENO5."""
+    s2 = s + s  # not 2 * s: p and s may be unsigned (see upwind_squares), and 2 is signed
+    s3 = s2 + s
     if scheme == WENO5:
-        d_m3 = phi[p - 2 * s] - phi[p - 3 * s]
-        d_m2 = phi[p - s] - phi[p - 2 * s]
+        d_m3 = phi[p - s2] - phi[p - s3]
+        d_m2 = phi[p - s] - phi[p - s2]
         d_m1 = phi[p] - phi[p - s]
         d_p1 = phi[p + s] - phi[p]
-        d_p2 = phi[p + 2 * s] - phi[p + s]
-        d_p3 = phi[p + 3 * s] - phi[p + 2 * s]
+        d_p2 = phi[p + s2] - phi[p + s]
+        d_p3 = phi[p + s3] - phi[p + s2]
         return (_weno5(d_m3, d_m2, d_m1, d_p1, d_p2),
                 _weno5(d_p3, d_p2, d_p1, d_m1, d_m2))
-    second_m = phi[p] - 2.0 * phi[p - s] + phi[p - 2 * s]
+    second_m = phi[p] - 2.0 * phi[p - s] + phi[p - s2]
     second_c = phi[p + s] - 2.0 * phi[p] + phi[p - s]
-    second_p = phi[p + 2 * s] - 2.0 * phi[p + s] + phi[p]
+    second_p = phi[p + s2] - 2.0 * phi[p + s] + phi[p]
     return (phi[p] - phi[p - s] + 0.5 * _smaller(second_m, second_c),
             phi[p + s] - phi[p] - 0.5 * _smaller(second_c, second_p))
 
@@ -59,6 +62,59 @@ def godunov_term(backward, forward, speed_positive):
     if speed_positive:
         return max(max(backward, 0.0) ** 2, min(forward, 0.0) ** 2)
     return max(min(backward, 0.0) ** 2, max(forward, 0.0) ** 2)
+
+
+@njit(cache=True, inline="always")
+def upwind_squares(phi, nodes, first, stop, strides, scheme, speed_positive, direction, acc):
+    """Godunov upwind |grad phi|^2 (node units) at ``nodes[first:stop]``, into ``acc[:stop - first]``.
+
+    With WENO5 the nodes are taken in runs of consecutive flat indices
+    (neighbours along the last axis), each run one axis at a time by
+    ``_add_upwind_squares``, whose loop LLVM vectorises: the WENO5 weights'
+    divisions, most of a time step's work, then go four nodes at a time.
+    Each node gets the same operations in the same order as one at a time
+    (0 + x + y (+ z)), so the result is the same bit for bit.  The upwind
+    side is that of a positive speed where ``speed_positive``, or, if
+    ``direction`` is given (an array; None otherwise), where ``direction`` > 0
+    at the node; runs then also break where that sign changes.
+    """
+    if scheme != WENO5:  # ENO2 is cheap per node: runs and calls would cost more than they save
+        for j in range(first, stop):
+            p = nodes[j]
+            positive = speed_positive if direction is None else direction[p] > 0.0
+            total = 0.0
+            for k in range(strides.shape[0]):
+                backward, forward = one_sided_differences(phi, p, strides[k], ENO2)
+                total += godunov_term(backward, forward, positive)
+            acc[j - first] = total
+        return
+    acc[:stop - first] = 0.0
+    j = first
+    while j < stop:
+        start = nodes[j]
+        positive = speed_positive if direction is None else direction[start] > 0.0
+        end = j + 1
+        while end < stop and nodes[end] == start + (end - j) and (
+                direction is None or (direction[nodes[end]] > 0.0) == positive):
+            end += 1
+        for k in range(strides.shape[0]):
+            _add_upwind_squares(phi, acc[j - first:end - first], np.uint64(start), np.uint64(strides[k]),
+                                scheme, positive)
+        j = end
+
+
+@njit(cache=True, error_model="numpy")
+def _add_upwind_squares(phi, acc, start, stride, scheme, speed_positive):
+    """acc[i] += one axis' Godunov term at node start + i, for every i of ``acc``.
+
+    Kept a function of its own (not inlined into a bigger loop), with unsigned
+    indices (numba's wraparound test for negative ones is a branch) and IEEE
+    division (``error_model='numpy'``: no zero-division test; no divisor here
+    is zero), so that this loop is vectorised.
+    """
+    for i in range(acc.shape[0]):
+        backward, forward = one_sided_differences(phi, start + np.uint64(i), stride, scheme)
+        acc[i] += godunov_term(backward, forward, speed_positive)
 
 
 @njit(cache=True, inline="always")
