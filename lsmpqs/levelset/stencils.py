@@ -70,7 +70,7 @@ def upwind_squares(phi, nodes, first, stop, strides, scheme, speed_positive, dir
 
     With WENO5 the nodes are taken in runs of consecutive flat indices
     (neighbours along the last axis), each run one axis at a time by
-    ``_add_upwind_squares``, whose loop LLVM vectorises: the WENO5 weights'
+    ``_add_weno5_upwind_squares``, whose loop LLVM vectorises: the WENO5 weights'
     divisions, most of a time step's work, then go four nodes at a time.
     Each node gets the same operations in the same order as one at a time
     (0 + x + y (+ z)), so the result is the same bit for bit.  The upwind
@@ -98,14 +98,14 @@ def upwind_squares(phi, nodes, first, stop, strides, scheme, speed_positive, dir
                 direction is None or (direction[nodes[end]] > 0.0) == positive):
             end += 1
         for k in range(strides.shape[0]):
-            _add_upwind_squares(phi, acc[j - first:end - first], np.uint64(start), np.uint64(strides[k]),
-                                scheme, positive)
+            _add_weno5_upwind_squares(phi, acc[j - first:end - first], np.uint64(start),
+                                      np.uint64(strides[k]), positive)
         j = end
 
 
 @njit(cache=True, error_model="numpy")
-def _add_upwind_squares(phi, acc, start, stride, scheme, speed_positive):
-    """acc[i] += one axis' Godunov term at node start + i, for every i of ``acc``.
+def _add_weno5_upwind_squares(phi, acc, start, stride, speed_positive):
+    """acc[i] += one axis' Godunov term (WENO5) at node start + i, for every i of ``acc``.
 
     Kept a function of its own (not inlined into a bigger loop), with unsigned
     indices (numba's wraparound test for negative ones is a branch) and IEEE
@@ -113,7 +113,7 @@ def _add_upwind_squares(phi, acc, start, stride, scheme, speed_positive):
     is zero), so that this loop is vectorised.
     """
     for i in range(acc.shape[0]):
-        backward, forward = one_sided_differences(phi, start + np.uint64(i), stride, scheme)
+        backward, forward = one_sided_differences(phi, start + np.uint64(i), stride, WENO5)
         acc[i] += godunov_term(backward, forward, speed_positive)
 
 
