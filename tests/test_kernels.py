@@ -124,8 +124,8 @@ def test_reinitialisation_restores_distance_and_keeps_the_interface():
 def test_kernels_in_runs_give_each_node_its_own_value_bit_for_bit(dim, scheme):
     # pqs_stage and reinitialise_step take their nodes in runs of consecutive flat indices, one
     # axis at a time, so that LLVM vectorises WENO5; a node must get the same bits as when it is
-    # the only node: runs broken by gaps in the band, by the blocks' ends and, in reinitialisation,
-    # by a change of the upwind side (the sign of phi0)
+    # the only node of a call: runs broken by gaps in the band and, in reinitialisation, by a
+    # change of the upwind side (the sign of phi0)
     grid, layout, phi = _sphere_field(dim, n=15 if dim == 3 else 41)
     rng = np.random.default_rng(5)
     noisy = (phi + 0.05 * grid.spacing * rng.standard_normal(phi.shape)).ravel()
